@@ -1,0 +1,19 @@
+"""Replay buffers: FER (the paper's sampler) and the baselines it is compared with."""
+
+from sb3_fer.buffers.fer import FERDictReplayBuffer, FERReplayBuffer, FERReplayBufferSamples
+from sb3_fer.buffers.focused_window import FocusedWindow, truncated_half_normal_ages
+from sb3_fer.buffers.registry import buffer_name, buffer_names, get_buffer_class, register_buffer
+
+register_buffer("fer", FERReplayBuffer, FERDictReplayBuffer)
+
+__all__ = [
+    "FERDictReplayBuffer",
+    "FERReplayBuffer",
+    "FERReplayBufferSamples",
+    "FocusedWindow",
+    "buffer_name",
+    "buffer_names",
+    "get_buffer_class",
+    "register_buffer",
+    "truncated_half_normal_ages",
+]

@@ -1,0 +1,218 @@
+"""Focused Experience Replay buffers: SB3 replay buffers whose ``sample()`` draws from the FER window."""
+
+from __future__ import annotations
+
+from typing import Any, NamedTuple
+
+import numpy as np
+import torch as th
+from gymnasium import spaces
+from stable_baselines3.common.buffers import DictReplayBuffer, ReplayBuffer
+from stable_baselines3.common.vec_env import VecNormalize
+
+from sb3_fer.buffers.focused_window import FocusedWindow, truncated_half_normal_ages
+from sb3_fer.buffers.rows import check_not_empty, n_valid_rows, rows_from_ages
+
+
+class FERReplayBufferSamples(NamedTuple):
+    """SB3's ``ReplayBufferSamples`` plus the behaviour policy that collected each transition.
+
+    ``behaviour_mean`` and ``behaviour_log_std`` have shape ``(batch, action_dim)``: the pre-tanh
+    Gaussian of the SAC actor at collection time (the paper's ``mu`` and ``sigma``).
+    """
+
+    observations: th.Tensor
+    actions: th.Tensor
+    next_observations: th.Tensor
+    dones: th.Tensor
+    rewards: th.Tensor
+    discounts: th.Tensor | None
+    behaviour_mean: th.Tensor
+    behaviour_log_std: th.Tensor
+
+
+class _FocusedSampling:
+    """What both FER buffers share: the window, its parameters and the FER ``sample()``."""
+
+    window: FocusedWindow
+
+    @property
+    def beta1(self) -> float:
+        """General sizing factor of the window (Section IV-B.1)."""
+        return self.window.beta1
+
+    @property
+    def sigma(self) -> float:
+        """Current standard deviation of the window in rows, ``beta1 * N + beta2``."""
+        return self.window.sigma(self._n_valid_rows())
+
+    @property
+    def beta2(self) -> float:
+        """Current local offset (eq. 17); 0 until a KL is reported."""
+        return self.window.beta2(self._n_valid_rows())
+
+    def report_kl(self, batch_kl: float) -> None:
+        """Report the mean ``KL(pi_current || pi_old)`` over the last sampled batch (eq. 17)."""
+        self.window.report_kl(batch_kl)
+
+    def _n_valid_rows(self) -> int:
+        return n_valid_rows(self)  # type: ignore[arg-type]
+
+    def sample(self, batch_size: int, env: VecNormalize | None = None) -> Any:
+        """Sample ``batch_size`` transitions from the FER window (SPEC section 2).
+
+        Rows are drawn by age from the truncated half-normal window; the env column is drawn
+        uniformly by SB3's ``_get_samples``, exactly as for uniform replay.
+        """
+        n_rows = check_not_empty(self)  # type: ignore[arg-type]
+        ages = truncated_half_normal_ages(n_rows, self.window.sigma(n_rows), batch_size)
+        return self._get_samples(rows_from_ages(self, ages), env=env)  # type: ignore[attr-defined]
+
+
+def _window_from_kwargs(
+    beta1: float, d_kl_mid: float | str | None, ratio_bounds: tuple[float, float], kl_smoothing: float
+) -> FocusedWindow:
+    return FocusedWindow(beta1=beta1, d_kl_mid=d_kl_mid, ratio_bounds=ratio_bounds, kl_smoothing=kl_smoothing)
+
+
+class FERReplayBuffer(_FocusedSampling, ReplayBuffer):
+    """Replay buffer sampling from a half-normal window centred on the newest transition.
+
+    Drop-in for SB3's ``ReplayBuffer``: ``SAC("MlpPolicy", env, replay_buffer_class=FERReplayBuffer)``.
+
+    Parameters
+    ----------
+    buffer_size, observation_space, action_space, device, n_envs, optimize_memory_usage,
+    handle_timeout_termination
+        As in ``stable_baselines3.common.buffers.ReplayBuffer``.
+    beta1 : float
+        General sizing factor, ``sigma = beta1 * N + beta2`` (default 1/3, the paper's choice).
+    d_kl_mid : float or "auto" or None
+        ``D_KL,mid`` of the local adjustment (eq. 17); ``None`` turns it off. It only acts when an
+        algorithm reports batch KLs (``sb3_fer.SAC``); with stock SB3 algorithms ``beta2`` stays 0.
+    ratio_bounds : tuple of float
+        Clipping range of ``D_KL,mid / D_KL``.
+    kl_smoothing : float
+        EMA coefficient applied to reported batch KLs.
+    """
+
+    def __init__(
+        self,
+        buffer_size: int,
+        observation_space: spaces.Space,
+        action_space: spaces.Space,
+        device: th.device | str = "auto",
+        n_envs: int = 1,
+        optimize_memory_usage: bool = False,
+        handle_timeout_termination: bool = True,
+        beta1: float = 1.0 / 3.0,
+        d_kl_mid: float | str | None = 1.0,
+        ratio_bounds: tuple[float, float] = (1.0 / 3.0, 3.0),
+        kl_smoothing: float = 0.05,
+    ) -> None:
+        if isinstance(observation_space, spaces.Dict):
+            raise ValueError(
+                "observation_space is a Dict space: FERReplayBuffer stores array observations, "
+                "use sb3_fer.FERDictReplayBuffer for Dict observation spaces"
+            )
+        self.window = _window_from_kwargs(beta1, d_kl_mid, ratio_bounds, kl_smoothing)
+        super().__init__(
+            buffer_size,
+            observation_space,
+            action_space,
+            device,
+            n_envs=n_envs,
+            optimize_memory_usage=optimize_memory_usage,
+            handle_timeout_termination=handle_timeout_termination,
+        )
+        self.behaviour_mean: np.ndarray | None = None
+        self.behaviour_log_std: np.ndarray | None = None
+
+    @property
+    def stores_behaviour_policy(self) -> bool:
+        return self.behaviour_mean is not None
+
+    def enable_behaviour_policy(self) -> None:
+        """Allocate per-transition storage for the behaviour policy's ``(mean, log_std)``."""
+        shape = (self.buffer_size, self.n_envs, self.action_dim)
+        self.behaviour_mean = np.zeros(shape, dtype=np.float32)
+        self.behaviour_log_std = np.zeros(shape, dtype=np.float32)
+
+    def record_behaviour_policy(self, mean: np.ndarray, log_std: np.ndarray) -> None:
+        """Store the acting policy for the transition that the next ``add()`` writes.
+
+        Parameters
+        ----------
+        mean, log_std : np.ndarray
+            Shape ``(n_envs, action_dim)``: the actor's pre-tanh Gaussian on the current observation.
+        """
+        if self.behaviour_mean is None or self.behaviour_log_std is None:
+            raise RuntimeError("call enable_behaviour_policy() before record_behaviour_policy()")
+        self.behaviour_mean[self.pos] = mean
+        self.behaviour_log_std[self.pos] = log_std
+
+    def _get_samples(self, batch_inds: np.ndarray, env: VecNormalize | None = None) -> Any:
+        if self.behaviour_mean is None or self.behaviour_log_std is None:
+            return super()._get_samples(batch_inds, env=env)
+        # Follows SB3 2.9.2 ReplayBuffer._get_samples; it is repeated here only because the behaviour
+        # policy must be gathered with the same (row, env) pairs, and SB3 does not expose env_indices.
+        env_indices = np.random.randint(0, high=self.n_envs, size=(len(batch_inds),))
+        if self.optimize_memory_usage:
+            next_obs = self.observations[(batch_inds + 1) % self.buffer_size, env_indices, :]
+        else:
+            next_obs = self.next_observations[batch_inds, env_indices, :]
+        data = (
+            self._normalize_obs(self.observations[batch_inds, env_indices, :], env),
+            self.actions[batch_inds, env_indices, :],
+            self._normalize_obs(next_obs, env),
+            (self.dones[batch_inds, env_indices] * (1 - self.timeouts[batch_inds, env_indices])).reshape(-1, 1),
+            self._normalize_reward(self.rewards[batch_inds, env_indices].reshape(-1, 1), env),
+        )
+        return FERReplayBufferSamples(
+            *map(self.to_torch, data),
+            discounts=None,
+            behaviour_mean=self.to_torch(self.behaviour_mean[batch_inds, env_indices]),
+            behaviour_log_std=self.to_torch(self.behaviour_log_std[batch_inds, env_indices]),
+        )
+
+
+class FERDictReplayBuffer(_FocusedSampling, DictReplayBuffer):
+    """``FERReplayBuffer`` for Dict observation spaces (goal-conditioned tasks, HER-style users).
+
+    Same parameters as ``FERReplayBuffer``. SB3's ``DictReplayBuffer`` has no
+    ``optimize_memory_usage`` and stores no behaviour policy, so the KL term is not available here.
+    """
+
+    def __init__(
+        self,
+        buffer_size: int,
+        observation_space: spaces.Space,
+        action_space: spaces.Space,
+        device: th.device | str = "auto",
+        n_envs: int = 1,
+        optimize_memory_usage: bool = False,
+        handle_timeout_termination: bool = True,
+        beta1: float = 1.0 / 3.0,
+        d_kl_mid: float | str | None = 1.0,
+        ratio_bounds: tuple[float, float] = (1.0 / 3.0, 3.0),
+        kl_smoothing: float = 0.05,
+    ) -> None:
+        if not isinstance(observation_space, spaces.Dict):
+            raise ValueError(
+                f"observation_space must be a gymnasium.spaces.Dict for FERDictReplayBuffer, got "
+                f"{observation_space!r}; use sb3_fer.FERReplayBuffer for array observations"
+            )
+        if optimize_memory_usage:
+            raise ValueError("optimize_memory_usage=True is not supported by FERDictReplayBuffer (nor by SB3's)")
+        self.window = _window_from_kwargs(beta1, d_kl_mid, ratio_bounds, kl_smoothing)
+        super().__init__(
+            buffer_size,
+            observation_space,
+            action_space,
+            device,
+            n_envs=n_envs,
+            optimize_memory_usage=optimize_memory_usage,
+            handle_timeout_termination=handle_timeout_termination,
+        )
+
+    stores_behaviour_policy = False

@@ -1,0 +1,151 @@
+"""The half-normal sampling window of Focused Experience Replay (paper Section IV, eq. 14-17).
+
+Invariants
+----------
+- Ages are counted back from the newest row: age 0 is the newest valid row, age ``n - 1`` the oldest.
+- A draw is ``k = floor(|Z| * sigma)`` with ``Z ~ N(0, 1)``, truncated (renormalised, never clipped)
+  to ``0 <= k < n``. It is drawn by inverting the CDF of the truncated half-normal, so one draw costs
+  O(1) for every ``sigma`` (no rejection loop, no O(n) probability vector).
+- ``sigma = beta1 * n + beta2`` (Section IV-B) with ``beta2 = beta1 * n * (ratio - 1)`` and
+  ``ratio = clip(D_mid / D_KL, *ratio_bounds)`` (eq. 17, SPEC section 4). Before any KL is reported,
+  or with ``d_kl_mid=None``, ``beta2 = 0``. ``sigma`` is therefore always finite and positive.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.special import erfinv
+
+_SQRT2 = math.sqrt(2.0)
+
+
+def truncated_half_normal_ages(n: int, sigma: float, size: int, rng: np.random.Generator | None = None) -> np.ndarray:
+    """Draw ages ``floor(|Z| * sigma)`` conditioned on ``< n``.
+
+    Parameters
+    ----------
+    n : int
+        Number of valid rows (``>= 1``).
+    sigma : float
+        Standard deviation of the half-normal window, in rows (``> 0``).
+    size : int
+        Number of draws.
+    rng : np.random.Generator, optional
+        Source of randomness; defaults to numpy's global state, which SB3's ``set_random_seed`` seeds.
+
+    Returns
+    -------
+    np.ndarray
+        Shape ``(size,)``, dtype int64, values in ``[0, n)``.
+    """
+    scale = sigma * _SQRT2
+    # P(|Z| sigma < n) = erf(n / (sigma sqrt 2)): draw uniformly below it, then invert the CDF.
+    mass = math.erf(n / scale)
+    uniform = (np.random if rng is None else rng).random(size)
+    uniform *= mass
+    ages = erfinv(uniform, out=uniform)
+    ages *= scale
+    ages = ages.astype(np.int64)
+    # Only float rounding can reach n (when mass rounds to 1.0); no probability mass is moved.
+    return np.minimum(ages, n - 1, out=ages)
+
+
+def _check_positive_float(name: str, value: float) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
+        raise TypeError(f"{name} must be a positive float, got {value!r}")
+    value = float(value)
+    if not math.isfinite(value) or value <= 0.0:
+        raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
+    return value
+
+
+class FocusedWindow:
+    """Standard deviation of the FER window, with the optional KL-driven local adjustment.
+
+    Parameters
+    ----------
+    beta1 : float
+        General sizing factor (``> 0``; the paper uses 1/3).
+    d_kl_mid : float or "auto" or None
+        ``D_KL,mid`` of eq. 17. A float fixes it; ``"auto"`` uses the running median of the last
+        ``kl_window`` reported batch KLs; ``None`` disables the local adjustment (``beta2 = 0``).
+    ratio_bounds : tuple of float
+        ``(ratio_min, ratio_max)`` clipping ``D_mid / D_KL`` so that sigma stays finite and positive.
+    kl_smoothing : float
+        EMA coefficient in ``(0, 1]`` applied to reported batch KLs before use.
+    kl_window : int
+        Number of recent batch KLs the ``"auto"`` median is taken over.
+    """
+
+    def __init__(
+        self,
+        beta1: float = 1.0 / 3.0,
+        d_kl_mid: float | str | None = 1.0,
+        ratio_bounds: tuple[float, float] = (1.0 / 3.0, 3.0),
+        kl_smoothing: float = 0.05,
+        kl_window: int = 1000,
+    ) -> None:
+        self.beta1 = _check_positive_float("beta1", beta1)
+        if d_kl_mid is not None and d_kl_mid != "auto":
+            d_kl_mid = _check_positive_float("d_kl_mid", d_kl_mid)
+        self.d_kl_mid = d_kl_mid
+        try:
+            low, high = (float(bound) for bound in ratio_bounds)
+        except (TypeError, ValueError):
+            raise ValueError(f"ratio_bounds must be a pair (ratio_min, ratio_max), got {ratio_bounds!r}") from None
+        if not (0.0 < low <= 1.0 <= high < math.inf):
+            raise ValueError(f"ratio_bounds must satisfy 0 < ratio_min <= 1 <= ratio_max < inf, got {ratio_bounds!r}")
+        self.ratio_bounds = (low, high)
+        self.kl_smoothing = _check_positive_float("kl_smoothing", kl_smoothing)
+        if self.kl_smoothing > 1.0:
+            raise ValueError(f"kl_smoothing must be in (0, 1], got {kl_smoothing!r}")
+        if int(kl_window) != kl_window or kl_window < 1:
+            raise ValueError(f"kl_window must be a positive integer, got {kl_window!r}")
+        self.kl_window = int(kl_window)
+        self.kl: float | None = None  # smoothed batch KL, None until the first report
+        self._recent_kls = np.empty(self.kl_window, dtype=np.float64)
+        self._n_reports = 0
+
+    @property
+    def adjusts_locally(self) -> bool:
+        """Whether eq. 17 is active (a ``D_mid`` is set and a KL has been reported)."""
+        return self.d_kl_mid is not None and self.kl is not None
+
+    @property
+    def kl_mid(self) -> float | None:
+        """The ``D_KL,mid`` in use: the fixed value, the running median, or None."""
+        if self.d_kl_mid is None or self._n_reports == 0:
+            return None
+        if self.d_kl_mid == "auto":
+            return float(np.median(self._recent_kls[: min(self._n_reports, self.kl_window)]))
+        return self.d_kl_mid
+
+    def report_kl(self, batch_kl: float) -> None:
+        """Record the mean ``KL(pi_current || pi_old)`` of one sampled batch."""
+        batch_kl = float(batch_kl)
+        if not math.isfinite(batch_kl) or batch_kl < 0.0:
+            raise ValueError(f"batch_kl must be a finite number >= 0, got {batch_kl!r}")
+        self._recent_kls[self._n_reports % self.kl_window] = batch_kl
+        self._n_reports += 1
+        self.kl = batch_kl if self.kl is None else self.kl + self.kl_smoothing * (batch_kl - self.kl)
+
+    def ratio(self) -> float:
+        """``clip(D_mid / D_KL, ratio_min, ratio_max)``; 1 while the local adjustment is off."""
+        if not self.adjusts_locally:
+            return 1.0
+        low, high = self.ratio_bounds
+        kl_mid = self.kl_mid
+        assert kl_mid is not None and self.kl is not None
+        if self.kl <= 0.0:
+            return high
+        return min(max(kl_mid / self.kl, low), high)
+
+    def sigma(self, n_rows: int) -> float:
+        """``beta1 * N + beta2`` in rows, for ``N = n_rows`` valid rows."""
+        return self.beta1 * n_rows * self.ratio()
+
+    def beta2(self, n_rows: int) -> float:
+        """The local offset of eq. 17, ``beta1 * N * (ratio - 1)``."""
+        return self.beta1 * n_rows * (self.ratio() - 1.0)

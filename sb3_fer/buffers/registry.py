@@ -1,0 +1,52 @@
+"""Replay buffers by name, so that configs and the command line can say ``"fer"`` instead of a class."""
+
+from __future__ import annotations
+
+from stable_baselines3.common.buffers import DictReplayBuffer, ReplayBuffer
+
+# name -> (buffer for array observations, buffer for Dict observations or None)
+_REGISTRY: dict[str, tuple[type[ReplayBuffer], type[ReplayBuffer] | None]] = {}
+
+
+def register_buffer(
+    name: str, buffer_class: type[ReplayBuffer], dict_buffer_class: type[ReplayBuffer] | None = None
+) -> None:
+    """Make ``buffer_class`` (and its Dict-observation variant) available as ``name``."""
+    _REGISTRY[name] = (buffer_class, dict_buffer_class)
+
+
+def buffer_names() -> list[str]:
+    """Registered names, in registration order."""
+    return list(_REGISTRY)
+
+
+def get_buffer_class(name: str, dict_observations: bool = False) -> type[ReplayBuffer]:
+    """The buffer class registered as ``name``.
+
+    Parameters
+    ----------
+    name : str
+        A registered name (see ``buffer_names()``), case-insensitive.
+    dict_observations : bool
+        Return the variant for ``gymnasium.spaces.Dict`` observation spaces.
+    """
+    key = name.lower() if isinstance(name, str) else name
+    if key not in _REGISTRY:
+        raise ValueError(f"unknown replay buffer {name!r}; choose one of {', '.join(buffer_names())}")
+    buffer_class, dict_buffer_class = _REGISTRY[key]
+    if dict_observations:
+        if dict_buffer_class is None:
+            raise ValueError(f"replay buffer {name!r} has no variant for Dict observation spaces")
+        return dict_buffer_class
+    return buffer_class
+
+
+def buffer_name(buffer_class: type) -> str:
+    """Inverse of ``get_buffer_class``: the registered name of a class."""
+    for name, classes in _REGISTRY.items():
+        if buffer_class in classes:
+            return name
+    raise ValueError(f"replay buffer class {buffer_class!r} is not registered")
+
+
+register_buffer("uniform", ReplayBuffer, DictReplayBuffer)

@@ -1,0 +1,43 @@
+"""Entry point of the ``sb3-fer`` console script: one subcommand per module in ``SUBCOMMANDS``."""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from collections.abc import Sequence
+
+from sb3_fer.cli.errors import UserError
+
+# Each module defines ``add_parser(subparsers)`` which registers its subcommand and sets
+# ``func`` (called with the parsed namespace) as the parser default.
+SUBCOMMANDS = [
+    "sb3_fer.cli.sampling_frequency",
+]
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="sb3-fer", description="Focused Experience Replay for Stable-Baselines3")
+    subparsers = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    for module_name in SUBCOMMANDS:
+        importlib.import_module(module_name).add_parser(subparsers)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        result = args.func(args)
+    except (UserError, ValueError, TypeError) as error:
+        # Our validation raises ValueError/TypeError naming the parameter; show just that line.
+        print(f"sb3-fer {args.command}: error: {error}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"sb3-fer {args.command}: interrupted", file=sys.stderr)
+        return 130
+    return int(result or 0)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,19 @@
+"""Diagnostics: how often each stored transition is drawn over training (paper Figures 2 and 4)."""
+
+from sb3_fer.diagnostics.sampling_frequency import (
+    AGE_SAMPLERS,
+    fer_age_sampler,
+    imbalance,
+    simulate_draw_counts,
+    uniform_age_sampler,
+    uniform_expected_counts,
+)
+
+__all__ = [
+    "AGE_SAMPLERS",
+    "fer_age_sampler",
+    "imbalance",
+    "simulate_draw_counts",
+    "uniform_age_sampler",
+    "uniform_expected_counts",
+]
