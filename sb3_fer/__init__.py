@@ -1,6 +1,9 @@
 """sb3-fer: Focused Experience Replay (Kong, Nahrendra, Paek, IEEE Access 2021) for Stable-Baselines3."""
 
+from sb3_fer.algorithms import DDPG, SAC, TD3
 from sb3_fer.buffers import (
+    CERReplayBuffer,
+    EREReplayBuffer,
     FERDictReplayBuffer,
     FERReplayBuffer,
     buffer_names,
@@ -11,6 +14,11 @@ from sb3_fer.buffers import (
 __version__ = "0.1.0"
 
 __all__ = [
+    "DDPG",
+    "SAC",
+    "TD3",
+    "CERReplayBuffer",
+    "EREReplayBuffer",
     "FERDictReplayBuffer",
     "FERReplayBuffer",
     "__version__",

@@ -1,0 +1,182 @@
+"""SAC with the paper's extensions: FER's KL-distance policy term (eq. 18) and PER-weighted critics."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+import torch as th
+import torch.nn.functional as F
+from stable_baselines3 import SAC as StockSAC
+from stable_baselines3.common.buffers import ReplayBuffer
+from stable_baselines3.common.utils import polyak_update
+
+from sb3_fer.algorithms.kl import diagonal_gaussian_kl, kl_distance_term
+from sb3_fer.algorithms.prioritized import anneal_beta, is_prioritized, weighted_critic_loss
+from sb3_fer.algorithms.window_logging import record_window
+from sb3_fer.buffers.fer import FERDictReplayBuffer, FERReplayBuffer
+
+
+class SAC(StockSAC):
+    """``stable_baselines3.SAC`` that knows FER and PER buffers; with any other buffer it *is* stock SAC.
+
+    With a ``FERReplayBuffer`` it stores the actor's pre-tanh Gaussian for every collected transition,
+    adds ``-kl_coef * min(KL(pi_current || pi_old), d_kl_max)`` per sample to the actor loss (eq. 18)
+    and reports each batch's mean KL to the buffer for the local window adjustment (eq. 17).
+    With a prioritized buffer (``PERReplayBuffer``) it weights the critic loss by the IS weights,
+    feeds ``mean_i |Q_i - y|`` back as priorities and anneals ``beta`` to 1 over the run.
+
+    Parameters
+    ----------
+    *args, **kwargs
+        Exactly those of ``stable_baselines3.SAC``.
+    kl_coef : float
+        Weight of the KL-distance term (``>= 0``; the paper has none, i.e. 1). 0 turns the term off.
+    d_kl_max : float
+        ``D_KL,max``: per-sample clamp of the KL term, beyond which it gives no gradient (paper: 5).
+    """
+
+    def __init__(self, *args: Any, kl_coef: float = 1.0, d_kl_max: float = 5.0, **kwargs: Any) -> None:
+        if not (isinstance(kl_coef, (int, float)) and math.isfinite(kl_coef) and kl_coef >= 0):
+            raise ValueError(f"kl_coef must be a finite number >= 0, got {kl_coef!r}")
+        if not (isinstance(d_kl_max, (int, float)) and math.isfinite(d_kl_max) and d_kl_max > 0):
+            raise ValueError(f"d_kl_max must be a finite number > 0, got {d_kl_max!r}")
+        self.kl_coef = float(kl_coef)
+        self.d_kl_max = float(d_kl_max)
+        super().__init__(*args, **kwargs)
+
+    def _setup_model(self) -> None:
+        super()._setup_model()
+        buffer = self.replay_buffer
+        if not isinstance(buffer, (FERReplayBuffer, FERDictReplayBuffer)):
+            return
+        needs_kl = self.kl_coef > 0 or buffer.window.d_kl_mid is not None
+        if needs_kl and isinstance(buffer, FERDictReplayBuffer):
+            raise ValueError(
+                "FERDictReplayBuffer stores no behaviour policy, so the KL term cannot be computed: pass "
+                "kl_coef=0 and replay_buffer_kwargs={'d_kl_mid': None} to use it with sb3_fer.SAC"
+            )
+        if needs_kl and self.use_sde:
+            raise ValueError(
+                "use_sde=True is not supported with FER's KL term (SPEC section 5): pass use_sde=False, "
+                "or kl_coef=0 and replay_buffer_kwargs={'d_kl_mid': None}"
+            )
+        # Stored even when neither eq. 17 nor eq. 18 is on, so that fer/kl is always logged.
+        if isinstance(buffer, FERReplayBuffer) and not self.use_sde and not buffer.stores_behaviour_policy:
+            buffer.enable_behaviour_policy()
+
+    @property
+    def _uses_kl(self) -> bool:
+        return isinstance(self.replay_buffer, FERReplayBuffer) and self.replay_buffer.stores_behaviour_policy
+
+    def _store_transition(self, replay_buffer: ReplayBuffer, buffer_action: np.ndarray, *args: Any) -> None:
+        if isinstance(replay_buffer, FERReplayBuffer) and replay_buffer.stores_behaviour_policy:
+            # The policy that acted on _last_obs, stored with the transition: the paper's (mu, sigma).
+            with th.no_grad():
+                obs_tensor, _ = self.policy.obs_to_tensor(self._last_obs)
+                mean, log_std, _ = self.actor.get_action_dist_params(obs_tensor)
+            replay_buffer.record_behaviour_policy(mean.cpu().numpy(), log_std.cpu().numpy())
+        super()._store_transition(replay_buffer, buffer_action, *args)
+
+    def train(self, gradient_steps: int, batch_size: int = 64) -> None:
+        prioritized, focused = is_prioritized(self.replay_buffer), self._uses_kl
+        if not (prioritized or focused):
+            super().train(gradient_steps, batch_size)
+            record_window(self.logger, self.replay_buffer)
+            return
+        # From here on: SB3 2.9.2 SAC.train, with the PER weights/priorities and the eq. 18 term added.
+        self.policy.set_training_mode(True)
+        optimizers = [self.actor.optimizer, self.critic.optimizer]
+        if self.ent_coef_optimizer is not None:
+            optimizers += [self.ent_coef_optimizer]
+        self._update_learning_rate(optimizers)
+        if prioritized:
+            anneal_beta(self.replay_buffer, self._current_progress_remaining)
+
+        ent_coef_losses, ent_coefs, actor_losses, critic_losses, kls, kl_terms = [], [], [], [], [], []
+        for gradient_step in range(gradient_steps):
+            replay_data = self.replay_buffer.sample(batch_size, env=self._vec_normalize_env)  # type: ignore[union-attr]
+            discounts = replay_data.discounts if replay_data.discounts is not None else self.gamma
+            if self.use_sde:
+                self.actor.reset_noise()
+
+            # Current policy on the sampled states: its Gaussian (for the KL) and a reparametrised action.
+            mean, log_std, dist_kwargs = self.actor.get_action_dist_params(replay_data.observations)
+            actions_pi, log_prob = self.actor.action_dist.log_prob_from_params(mean, log_std, **dist_kwargs)
+            log_prob = log_prob.reshape(-1, 1)
+
+            # Entropy temperature alpha.
+            ent_coef_loss = None
+            if self.ent_coef_optimizer is not None and self.log_ent_coef is not None:
+                ent_coef = th.exp(self.log_ent_coef.detach())
+                assert isinstance(self.target_entropy, float)
+                ent_coef_loss = -(self.log_ent_coef * (log_prob + self.target_entropy).detach()).mean()
+                ent_coef_losses.append(ent_coef_loss.item())
+            else:
+                ent_coef = self.ent_coef_tensor
+            ent_coefs.append(ent_coef.item())
+            if ent_coef_loss is not None and self.ent_coef_optimizer is not None:
+                self.ent_coef_optimizer.zero_grad()
+                ent_coef_loss.backward()
+                self.ent_coef_optimizer.step()
+
+            # Critic: soft Bellman target, J_Q.
+            with th.no_grad():
+                next_actions, next_log_prob = self.actor.action_log_prob(replay_data.next_observations)
+                next_q_values = th.cat(self.critic_target(replay_data.next_observations, next_actions), dim=1)
+                next_q_values, _ = th.min(next_q_values, dim=1, keepdim=True)
+                next_q_values = next_q_values - ent_coef * next_log_prob.reshape(-1, 1)
+                target_q_values = replay_data.rewards + (1 - replay_data.dones) * discounts * next_q_values
+            current_q_values = self.critic(replay_data.observations, replay_data.actions)
+            if prioritized:
+                # SPEC 6: IS-weighted loss; 0.5 as in SB3's SAC critic loss.
+                weighted_loss, td_errors = weighted_critic_loss(current_q_values, target_q_values, replay_data.weights)
+                critic_loss = 0.5 * weighted_loss
+            else:
+                critic_loss = 0.5 * sum(F.mse_loss(current_q, target_q_values) for current_q in current_q_values)
+            critic_losses.append(critic_loss.item())
+            self.critic.optimizer.zero_grad()
+            critic_loss.backward()
+            self.critic.optimizer.step()
+            if prioritized:
+                self.replay_buffer.update_priorities(replay_data.indices, td_errors)
+
+            # Actor, eq. 18: alpha log pi(a~|s) - min_i Q_i(s, a~) - kl_coef * min(D_KL(pi || pi_old), D_max).
+            q_values_pi = th.cat(self.critic(replay_data.observations, actions_pi), dim=1)
+            min_qf_pi, _ = th.min(q_values_pi, dim=1, keepdim=True)
+            per_sample_loss = ent_coef * log_prob - min_qf_pi
+            if focused:
+                kl = diagonal_gaussian_kl(mean, log_std, replay_data.behaviour_mean, replay_data.behaviour_log_std)
+                batch_kl = max(kl.mean().item(), 0.0)  # float rounding can take a zero KL below 0
+                self.replay_buffer.report_kl(batch_kl)  # eq. 17 sizes the next window from it
+                kls.append(batch_kl)
+                if self.kl_coef > 0:
+                    # Clamp per sample, then average: no gradient pushes a sample past D_max.
+                    kl_term = kl_distance_term(kl, self.kl_coef, self.d_kl_max)
+                    per_sample_loss = per_sample_loss - kl_term
+                    kl_terms.append(kl_term.mean().item())
+            actor_loss = per_sample_loss.mean()
+            actor_losses.append(actor_loss.item())
+            self.actor.optimizer.zero_grad()
+            actor_loss.backward()
+            self.actor.optimizer.step()
+
+            if gradient_step % self.target_update_interval == 0:
+                polyak_update(self.critic.parameters(), self.critic_target.parameters(), self.tau)
+                polyak_update(self.batch_norm_stats, self.batch_norm_stats_target, 1.0)
+
+        self._n_updates += gradient_steps
+        self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
+        self.logger.record("train/ent_coef", np.mean(ent_coefs))
+        self.logger.record("train/actor_loss", np.mean(actor_losses))
+        self.logger.record("train/critic_loss", np.mean(critic_losses))
+        if len(ent_coef_losses) > 0:
+            self.logger.record("train/ent_coef_loss", np.mean(ent_coef_losses))
+        if kls:
+            self.logger.record("fer/kl", np.mean(kls))
+        if kl_terms:
+            self.logger.record("fer/kl_term", np.mean(kl_terms))
+        if prioritized:
+            self.logger.record("per/beta", self.replay_buffer.beta)
+        record_window(self.logger, self.replay_buffer)

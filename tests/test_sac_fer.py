@@ -1,0 +1,185 @@
+import numpy as np
+import pytest
+import stable_baselines3 as sb3
+import torch as th
+from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.env_util import make_vec_env
+
+import sb3_fer
+from sb3_fer import FERReplayBuffer
+from sb3_fer.algorithms.kl import diagonal_gaussian_kl, kl_distance_term
+
+
+def small(**overrides):
+    """Small-run settings, fresh each call (SB3 mutates the policy_kwargs it is given)."""
+    settings = {"buffer_size": 1000, "learning_starts": 64, "batch_size": 32, "seed": 3}
+    return {**settings, "policy_kwargs": {"net_arch": [32, 32]}, **overrides}
+
+
+def pendulum(n_envs=1):
+    return make_vec_env("Pendulum-v1", n_envs=n_envs, seed=0)
+
+
+def trained(algo, steps, *args, **kwargs):
+    """Build and train in one go: SB3 seeds numpy/torch globally, so models must not interleave."""
+    model = algo(*args, **kwargs)
+    model.learn(steps)
+    return model
+
+
+def assert_same_parameters(a, b):
+    for (name, p), q in zip(a.policy.state_dict().items(), b.policy.state_dict().values()):
+        assert th.equal(p, q), name
+
+
+def test_closed_form_kl_matches_torch():
+    gen = th.Generator().manual_seed(0)
+    mean, other_mean = th.randn(64, 3, generator=gen), th.randn(64, 3, generator=gen)
+    log_std, other_log_std = th.randn(64, 3, generator=gen) * 0.5, th.randn(64, 3, generator=gen) * 0.5
+    ours = diagonal_gaussian_kl(mean, log_std, other_mean, other_log_std)
+    current = th.distributions.Independent(th.distributions.Normal(mean, log_std.exp()), 1)
+    old = th.distributions.Independent(th.distributions.Normal(other_mean, other_log_std.exp()), 1)
+    th.testing.assert_close(ours, th.distributions.kl_divergence(current, old), rtol=1e-5, atol=1e-5)
+    assert th.allclose(diagonal_gaussian_kl(mean, log_std, mean, log_std), th.zeros(64), atol=1e-6)
+
+
+def test_clamp_stops_gradient_past_d_kl_max():
+    mean = th.tensor([[0.0], [3.0], [10.0]], requires_grad=True)
+    kl = diagonal_gaussian_kl(mean, th.zeros(3, 1), th.zeros(3, 1), th.zeros(3, 1))  # 0, 4.5, 50
+    term = kl_distance_term(kl, kl_coef=2.0, d_kl_max=5.0)
+    assert term.shape == (3, 1)
+    th.testing.assert_close(term.squeeze(1), th.tensor([0.0, 9.0, 10.0]))
+    term.sum().backward()
+    # d/dmean of 2 * mean^2 / 2 = 2 * mean inside the clamp, 0 past it.
+    th.testing.assert_close(mean.grad.squeeze(1), th.tensor([0.0, 6.0, 0.0]))
+
+
+def test_with_stock_buffer_trains_exactly_like_stock_sac():
+    ours = trained(sb3_fer.SAC, 300, "MlpPolicy", pendulum(), **small())
+    stock = trained(sb3.SAC, 300, "MlpPolicy", pendulum(), **small())
+    assert_same_parameters(ours, stock)
+
+
+def test_kl_off_and_no_local_adjustment_trains_exactly_like_stock_sac_with_fer():
+    kwargs = small(replay_buffer_class=FERReplayBuffer, replay_buffer_kwargs={"d_kl_mid": None})
+    ours = trained(sb3_fer.SAC, 300, "MlpPolicy", pendulum(2), kl_coef=0.0, **kwargs)
+    stock = trained(sb3.SAC, 300, "MlpPolicy", pendulum(2), **kwargs)
+    assert ours.replay_buffer.stores_behaviour_policy  # so the override, not stock train(), ran
+    assert_same_parameters(ours, stock)
+    assert ours.logger.name_to_value["fer/kl"] > 0
+
+
+def test_kl_term_changes_training():
+    kwargs = small(replay_buffer_class=FERReplayBuffer, replay_buffer_kwargs={"d_kl_mid": None})
+    with_term = trained(sb3_fer.SAC, 200, "MlpPolicy", pendulum(), kl_coef=1.0, **kwargs)
+    without = trained(sb3_fer.SAC, 200, "MlpPolicy", pendulum(), kl_coef=0.0, **kwargs)
+    actor_a, actor_b = with_term.actor.state_dict(), without.actor.state_dict()
+    assert any(not th.equal(actor_a[k], actor_b[k]) for k in actor_a)
+
+
+def test_sigma_stays_within_ratio_bounds_and_moves():
+    kwargs = small(replay_buffer_class=FERReplayBuffer)
+    kwargs["replay_buffer_kwargs"] = {"beta1": 0.5, "d_kl_mid": 0.05, "ratio_bounds": (0.5, 2.0)}
+    model = sb3_fer.SAC("MlpPolicy", pendulum(), **kwargs)
+    ratios = []
+
+    class Watch(BaseCallback):
+        def _on_step(self):
+            buffer = self.model.replay_buffer
+            n_rows = buffer.pos if not buffer.full else buffer.buffer_size
+            if n_rows:
+                ratios.append(buffer.sigma / (0.5 * n_rows))
+            return True
+
+    model.learn(400, callback=Watch())
+    ratios = np.array(ratios)
+    assert np.all((ratios >= 0.5 - 1e-9) & (ratios <= 2.0 + 1e-9))
+    assert ratios.min() < 0.99  # the local adjustment acted, not just the general sizing
+
+
+def test_stored_policy_is_the_actor_at_collection_time():
+    model = sb3_fer.SAC("MlpPolicy", pendulum(2), replay_buffer_class=FERReplayBuffer, **small())
+    snapshots = {}
+
+    class Snapshot(BaseCallback):
+        # on_step runs after env.step and before the transition is stored: same actor, same _last_obs.
+        def _on_step(self):
+            with th.no_grad():
+                obs, _ = self.model.policy.obs_to_tensor(self.model._last_obs)
+                mean, log_std, _ = self.model.actor.get_action_dist_params(obs)
+            snapshots[self.model.replay_buffer.pos] = (mean.numpy().copy(), log_std.numpy().copy())
+            return True
+
+    model.learn(300, callback=Snapshot())
+    buffer = model.replay_buffer
+    for row in (0, 50, 100, buffer.pos - 1):
+        np.testing.assert_allclose(buffer.behaviour_mean[row], snapshots[row][0], rtol=1e-6)
+        np.testing.assert_allclose(buffer.behaviour_log_std[row], snapshots[row][1], rtol=1e-6)
+    # Frozen at collection time: the trained actor now disagrees with an early row.
+    with th.no_grad():
+        obs = th.as_tensor(buffer.observations[0])
+        mean_now, _, _ = model.actor.get_action_dist_params(obs)
+    assert not np.allclose(mean_now.numpy(), buffer.behaviour_mean[0])
+
+
+def test_tensorboard_scalars(tmp_path):
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    model = sb3_fer.SAC(
+        "MlpPolicy", pendulum(), replay_buffer_class=FERReplayBuffer, tensorboard_log=str(tmp_path), **small()
+    )
+    model.learn(600, log_interval=1)  # Pendulum episodes are 200 steps: three dumps
+    run_dir = next(tmp_path.iterdir())
+    events = EventAccumulator(str(run_dir))
+    events.Reload()
+    tags = set(events.Tags()["scalars"])
+    assert {"fer/sigma", "fer/beta2", "fer/kl", "fer/kl_term"} <= tags
+
+
+def test_save_load_roundtrip(tmp_path):
+    model = sb3_fer.SAC(
+        "MlpPolicy", pendulum(), replay_buffer_class=FERReplayBuffer, kl_coef=0.5, d_kl_max=2.0, **small()
+    )
+    model.learn(200)
+    model.save(tmp_path / "model")
+    model.save_replay_buffer(tmp_path / "buffer")
+    loaded = sb3_fer.SAC.load(tmp_path / "model", env=pendulum())
+    assert (loaded.kl_coef, loaded.d_kl_max) == (0.5, 2.0)
+    assert loaded.replay_buffer.stores_behaviour_policy
+    loaded.load_replay_buffer(tmp_path / "buffer")
+    np.testing.assert_array_equal(loaded.replay_buffer.behaviour_mean, model.replay_buffer.behaviour_mean)
+    np.testing.assert_array_equal(loaded.replay_buffer.behaviour_log_std, model.replay_buffer.behaviour_log_std)
+    assert loaded.replay_buffer.window.kl == model.replay_buffer.window.kl
+    obs = pendulum().reset()
+    np.testing.assert_allclose(loaded.predict(obs, deterministic=True)[0], model.predict(obs, deterministic=True)[0])
+    loaded.learn(100, reset_num_timesteps=False)
+
+
+def test_use_sde_with_kl_is_refused():
+    with pytest.raises(ValueError, match="use_sde"):
+        sb3_fer.SAC("MlpPolicy", pendulum(), use_sde=True, replay_buffer_class=FERReplayBuffer, **small())
+    # Without the KL term and the local adjustment, gSDE with FER is fine.
+    sb3_fer.SAC(
+        "MlpPolicy",
+        pendulum(),
+        use_sde=True,
+        kl_coef=0.0,
+        replay_buffer_class=FERReplayBuffer,
+        **small(replay_buffer_kwargs={"d_kl_mid": None}),
+    ).learn(100)
+
+
+@pytest.mark.parametrize(("kwargs", "name"), [({"kl_coef": -1.0}, "kl_coef"), ({"d_kl_max": 0.0}, "d_kl_max")])
+def test_bad_kl_parameters(kwargs, name):
+    with pytest.raises(ValueError, match=name):
+        sb3_fer.SAC("MlpPolicy", pendulum(), **kwargs)
+
+
+@pytest.mark.parametrize(("ours", "stock"), [(sb3_fer.TD3, sb3.TD3), (sb3_fer.DDPG, sb3.DDPG)])
+def test_td3_ddpg_keep_fer_without_kl(ours, stock):
+    kwargs = small(replay_buffer_class=FERReplayBuffer, replay_buffer_kwargs={"beta1": 0.2})
+    a = trained(ours, 300, "MlpPolicy", pendulum(2), **kwargs)
+    b = trained(stock, 300, "MlpPolicy", pendulum(2), **kwargs)
+    assert_same_parameters(a, b)
+    assert not a.replay_buffer.stores_behaviour_policy
+    assert a.logger.name_to_value["fer/sigma"] == pytest.approx(0.2 * 150)
