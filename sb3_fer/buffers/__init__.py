@@ -2,11 +2,16 @@
 
 from sb3_fer.buffers.fer import FERDictReplayBuffer, FERReplayBuffer, FERReplayBufferSamples
 from sb3_fer.buffers.focused_window import FocusedWindow, truncated_half_normal_ages
+from sb3_fer.buffers.recency import CERReplayBuffer, EREReplayBuffer
 from sb3_fer.buffers.registry import buffer_name, buffer_names, get_buffer_class, register_buffer
 
 register_buffer("fer", FERReplayBuffer, FERDictReplayBuffer)
+register_buffer("ere", EREReplayBuffer)
+register_buffer("cer", CERReplayBuffer)
 
 __all__ = [
+    "CERReplayBuffer",
+    "EREReplayBuffer",
     "FERDictReplayBuffer",
     "FERReplayBuffer",
     "FERReplayBufferSamples",

@@ -13,6 +13,7 @@ from collections.abc import Callable
 import numpy as np
 
 from sb3_fer.buffers.focused_window import truncated_half_normal_ages
+from sb3_fer.buffers.recency import cer_age_sampler, ere_age_sampler
 
 AgeSampler = Callable[[int, int, np.random.Generator], np.ndarray]
 
@@ -35,6 +36,8 @@ def fer_age_sampler(beta1: float) -> AgeSampler:
 AGE_SAMPLERS: dict[str, Callable[..., AgeSampler]] = {
     "uniform": lambda: uniform_age_sampler,
     "fer": fer_age_sampler,
+    "ere": ere_age_sampler,
+    "cer": cer_age_sampler,
 }
 
 

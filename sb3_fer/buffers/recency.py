@@ -1,0 +1,271 @@
+"""Recency baselines FER is compared with: ERE (Wang & Ross 2019) and CER (Zhang & Sutton 2017).
+
+Both are drop-in SB3 ``ReplayBuffer`` subclasses whose ``sample()`` only chooses row indices and hands
+them to SB3's ``_get_samples``, which draws the env column uniformly, gathers and normalises exactly as
+for uniform replay. Ages are counted back from the newest row (``pos - 1``) with ``rows_from_ages``, so
+both stay correct after the circular buffer wraps and never return the invalid row of
+``optimize_memory_usage``.
+
+The ``*_age_sampler`` factories are the same samplers for ``sb3_fer.diagnostics.sampling_frequency``
+(one row per insertion, ages 0 = newest), built on the same ``ere_window_size`` and ``ere_eta``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from numbers import Real
+from typing import Any
+
+import numpy as np
+import torch as th
+from gymnasium import spaces
+from stable_baselines3.common.buffers import ReplayBuffer, ReplayBufferSamples
+from stable_baselines3.common.vec_env import VecNormalize
+
+from sb3_fer.buffers.rows import check_not_empty, n_valid_rows, rows_from_ages
+
+AgeSampler = Callable[[int, int, np.random.Generator], np.ndarray]
+
+
+def ere_window_size(n_transitions: int, k: int, n_updates: int, eta: float, c_min: int) -> int:
+    """ERE's window ``c_k = max(int(N * eta ** (k * 1000 / K)), c_min)``, capped at ``N``.
+
+    Parameters
+    ----------
+    n_transitions : int
+        ``N``, the number of transitions that can be sampled.
+    k : int
+        Index of the update within its cycle, ``1 <= k <= K``.
+    n_updates : int
+        ``K``, updates per cycle.
+    eta : float
+        Current ``eta`` in ``(0, 1]``.
+    c_min : int
+        Smallest window, in transitions.
+
+    Returns
+    -------
+    int
+        The number of most recent transitions to sample from, in ``[0, N]``.
+    """
+    shrunk = int(n_transitions * eta ** (k * 1000.0 / n_updates))
+    return min(max(shrunk, c_min), n_transitions)
+
+
+def ere_eta(n_added: int, eta0: float, anneal_timesteps: int | None) -> float:
+    """``eta`` annealed linearly from ``eta0`` to 1 over ``anneal_timesteps`` transitions, then held at 1.
+
+    ``anneal_timesteps`` of ``None`` or 0 keeps ``eta = eta0``.
+    """
+    if not anneal_timesteps:
+        return eta0
+    return eta0 + (1.0 - eta0) * min(n_added / anneal_timesteps, 1.0)
+
+
+def _check_integer(name: str, value: Any, minimum: int) -> int:
+    # Integral floats are accepted because YAML and command lines often spell 1e6 as a float.
+    if isinstance(value, bool) or not isinstance(value, Real) or not math.isfinite(value) or int(value) != value:
+        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
+    if value < minimum:
+        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
+    return int(value)
+
+
+def _check_eta0(value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, Real) or not (0.0 < value <= 1.0):
+        raise ValueError(f"eta0 must be a number in (0, 1], got {value!r}")
+    return float(value)
+
+
+def _reject_dict_space(buffer_class: str, observation_space: spaces.Space) -> None:
+    if isinstance(observation_space, spaces.Dict):
+        raise ValueError(
+            f"observation_space is a Dict space: {buffer_class} stores array observations only "
+            "(there is no Dict variant of the recency baselines)"
+        )
+
+
+class EREReplayBuffer(ReplayBuffer):
+    """Emphasizing Recent Experience: the k-th of K updates samples uniformly from the newest ``c_k``.
+
+    ``c_k = min(max(int(N * eta ** (k * 1000 / K)), c_min), N)`` with ``N`` the number of valid
+    transitions (``n_valid_rows * n_envs``). Early updates of a cycle see almost the whole buffer,
+    late ones only the newest ``c_min`` transitions, which is how ERE emphasises recent data.
+
+    Mapping onto SB3's loop (the authors run all K updates at the end of an episode; SB3 updates after
+    every environment step):
+
+    - **K** is ``updates_per_cycle`` (default 1000: one 1000-step MuJoCo episode of single-step updates).
+    - **k** counts ``sample()`` calls, i.e. gradient steps for SB3's SAC/TD3/DDPG:
+      ``k = (number of earlier sample() calls) % K + 1``, so ``k`` runs ``1, 2, ..., K, 1, 2, ...``,
+      the paper's ``1 <= k <= K``. The first call uses ``eta ** (1000 / K)``, the K-th ``eta ** 1000``.
+    - **eta** is annealed linearly from ``eta0`` to 1 over the first ``anneal_timesteps`` transitions
+      added to the buffer (``n_envs`` per ``add()``, the same unit as SB3's ``num_timesteps``), then
+      held at 1. Set ``anneal_timesteps`` to the run's ``total_timesteps`` to anneal over training as
+      the paper does; ``None`` or 0 keeps ``eta = eta0``. ``add()`` is overridden only to count them.
+
+    Windows are whole rows of the ``(buffer_size, n_envs)`` layout: the newest ``c_k`` transitions are
+    the newest ``ceil(c_k / n_envs)`` rows, ending at row ``pos - 1`` (also after the buffer wraps). Rows
+    are drawn uniformly from that window and the env column uniformly by SB3's ``_get_samples``. Every
+    random draw uses numpy's global state, so SB3's ``seed`` makes runs reproducible.
+
+    Parameters
+    ----------
+    buffer_size, observation_space, action_space, device, n_envs, optimize_memory_usage,
+    handle_timeout_termination
+        As in ``stable_baselines3.common.buffers.ReplayBuffer``.
+    eta0 : float
+        Initial ``eta`` in ``(0, 1]`` (paper: 0.994).
+    c_min : int
+        Smallest window in transitions, ``>= 1`` (paper: 5000).
+    updates_per_cycle : int
+        ``K``, ``>= 1``.
+    anneal_timesteps : int or None
+        Transitions over which ``eta`` goes from ``eta0`` to 1 (``>= 0``); ``None`` or 0 = no annealing.
+    """
+
+    def __init__(
+        self,
+        buffer_size: int,
+        observation_space: spaces.Space,
+        action_space: spaces.Space,
+        device: th.device | str = "auto",
+        n_envs: int = 1,
+        optimize_memory_usage: bool = False,
+        handle_timeout_termination: bool = True,
+        eta0: float = 0.994,
+        c_min: int = 5000,
+        updates_per_cycle: int = 1000,
+        anneal_timesteps: int | None = 1_000_000,
+    ) -> None:
+        _reject_dict_space("EREReplayBuffer", observation_space)
+        self.eta0 = _check_eta0(eta0)
+        self.c_min = _check_integer("c_min", c_min, 1)
+        self.updates_per_cycle = _check_integer("updates_per_cycle", updates_per_cycle, 1)
+        self.anneal_timesteps = (
+            None if anneal_timesteps is None else _check_integer("anneal_timesteps", anneal_timesteps, 0)
+        )
+        super().__init__(
+            buffer_size,
+            observation_space,
+            action_space,
+            device,
+            n_envs=n_envs,
+            optimize_memory_usage=optimize_memory_usage,
+            handle_timeout_termination=handle_timeout_termination,
+        )
+        self.n_added = 0  # transitions added so far; drives the eta annealing
+        self.n_sampled = 0  # sample() calls so far; k = n_sampled % K + 1
+        self.last_window: int | None = None  # c_k of the last sample() call, in transitions
+
+    @property
+    def eta(self) -> float:
+        """Current ``eta``, from the transitions added so far."""
+        return ere_eta(self.n_added, self.eta0, self.anneal_timesteps)
+
+    @property
+    def update_index(self) -> int:
+        """``k`` (``1..K``) of the next ``sample()`` call."""
+        return self.n_sampled % self.updates_per_cycle + 1
+
+    @property
+    def current_window(self) -> int:
+        """``c_k`` of the next ``sample()`` call, in transitions (0 while the buffer is empty)."""
+        n_transitions = n_valid_rows(self) * self.n_envs
+        return ere_window_size(n_transitions, self.update_index, self.updates_per_cycle, self.eta, self.c_min)
+
+    @property
+    def current_window_rows(self) -> int:
+        """The next window in rows, ``ceil(current_window / n_envs)``."""
+        return -(-self.current_window // self.n_envs)
+
+    def add(self, *args: Any, **kwargs: Any) -> None:
+        super().add(*args, **kwargs)
+        self.n_added += self.n_envs
+
+    def sample(self, batch_size: int, env: VecNormalize | None = None) -> ReplayBufferSamples:
+        """Sample ``batch_size`` transitions uniformly from the newest ``c_k`` and advance ``k``."""
+        check_not_empty(self)
+        window = self.current_window
+        ages = np.random.randint(0, -(-window // self.n_envs), size=batch_size)
+        self.n_sampled += 1
+        self.last_window = window
+        return self._get_samples(rows_from_ages(self, ages), env=env)
+
+
+class CERReplayBuffer(ReplayBuffer):
+    """Combined Experience Replay: ``batch_size - 1`` uniform draws plus the newest transition.
+
+    The newest transition is taken from the newest row (``pos - 1``); with ``n_envs > 1`` that row holds
+    ``n_envs`` equally new transitions and exactly one of them, with a uniformly drawn env column, is
+    included. It is element 0 of the batch; elements ``1..batch_size-1`` are uniform over all valid
+    transitions (the newest included), as SB3's ``ReplayBuffer`` draws them. All rows go through one
+    ``_get_samples`` call, which draws every env column uniformly, so no fields are concatenated.
+
+    Parameters
+    ----------
+    buffer_size, observation_space, action_space, device, n_envs, optimize_memory_usage,
+    handle_timeout_termination
+        As in ``stable_baselines3.common.buffers.ReplayBuffer``.
+    """
+
+    def __init__(
+        self,
+        buffer_size: int,
+        observation_space: spaces.Space,
+        action_space: spaces.Space,
+        device: th.device | str = "auto",
+        n_envs: int = 1,
+        optimize_memory_usage: bool = False,
+        handle_timeout_termination: bool = True,
+    ) -> None:
+        _reject_dict_space("CERReplayBuffer", observation_space)
+        super().__init__(
+            buffer_size,
+            observation_space,
+            action_space,
+            device,
+            n_envs=n_envs,
+            optimize_memory_usage=optimize_memory_usage,
+            handle_timeout_termination=handle_timeout_termination,
+        )
+
+    def sample(self, batch_size: int, env: VecNormalize | None = None) -> ReplayBufferSamples:
+        """Sample the newest transition (element 0) and ``batch_size - 1`` uniform ones."""
+        n_rows = check_not_empty(self)
+        batch_size = _check_integer("batch_size", batch_size, 1)
+        ages = np.concatenate(([0], np.random.randint(0, n_rows, size=batch_size - 1)))
+        return self._get_samples(rows_from_ages(self, ages), env=env)
+
+
+def ere_age_sampler(
+    n_insertions: int = 100_000, eta0: float = 0.994, c_min: int = 5000, updates_per_cycle: int = 1000
+) -> AgeSampler:
+    """ERE for ``simulate_draw_counts``: one insertion is one update, ``eta`` annealed over ``n_insertions``.
+
+    The ``n``-th call (``n_filled = n``) is update ``k = (n - 1) % K + 1`` with ``eta`` annealed over
+    ``n_insertions`` transitions, exactly as ``EREReplayBuffer`` with ``n_envs=1`` sampling once per
+    ``add()``. Pass the simulated ``N`` as ``n_insertions`` so that ``eta`` reaches 1 at the end; the
+    default is the ``sampling-frequency`` command's default ``N``.
+    """
+    n_insertions = _check_integer("n_insertions", n_insertions, 1)
+    eta0 = _check_eta0(eta0)
+    c_min = _check_integer("c_min", c_min, 1)
+    updates_per_cycle = _check_integer("updates_per_cycle", updates_per_cycle, 1)
+
+    def sample(n_filled: int, batch_size: int, rng: np.random.Generator) -> np.ndarray:
+        k = (n_filled - 1) % updates_per_cycle + 1
+        eta = ere_eta(n_filled, eta0, n_insertions)
+        return rng.integers(0, ere_window_size(n_filled, k, updates_per_cycle, eta, c_min), size=batch_size)
+
+    return sample
+
+
+def cer_age_sampler() -> AgeSampler:
+    """CER for ``simulate_draw_counts``: age 0 plus ``batch_size - 1`` uniform ages."""
+
+    def sample(n_filled: int, batch_size: int, rng: np.random.Generator) -> np.ndarray:
+        return np.concatenate(([0], rng.integers(0, n_filled, size=batch_size - 1)))
+
+    return sample
