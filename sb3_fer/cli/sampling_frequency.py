@@ -54,7 +54,9 @@ def run(args: argparse.Namespace) -> int:
 
     samplers = {"uniform": uniform_age_sampler}
     samplers.update({f"FER beta1={beta1:.3g}": fer_age_sampler(beta1) for beta1 in args.beta1})
-    samplers.update({name: AGE_SAMPLERS[name]() for name in args.samplers})
+    for name in args.samplers:
+        # ERE anneals eta over the run: here the run is the N simulated insertions.
+        samplers[name] = AGE_SAMPLERS[name](n_insertions=args.n_rows) if name == "ere" else AGE_SAMPLERS[name]()
 
     figure, axis = plt.subplots(figsize=(8, 4.5))
     rows = np.arange(args.n_rows)

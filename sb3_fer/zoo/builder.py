@@ -1,0 +1,68 @@
+"""Build environments and models from a ``RunConfig``: what ``sb3-fer train``, ``tune`` and ``bench`` share."""
+
+from __future__ import annotations
+
+import copy
+from typing import Any
+
+import numpy as np
+from stable_baselines3.common.base_class import BaseAlgorithm
+from stable_baselines3.common.env_util import make_vec_env
+from stable_baselines3.common.noise import NormalActionNoise, OrnsteinUhlenbeckActionNoise
+from stable_baselines3.common.vec_env import VecEnv, VecNormalize
+
+from sb3_fer.algorithms import ALGOS
+from sb3_fer.buffers import get_buffer_class
+from sb3_fer.envs import ensure_registered
+from sb3_fer.zoo.hyperparams import RunConfig
+
+
+def make_env(
+    env_id: str, n_envs: int, seed: int | None, normalize: dict[str, Any] | None, training: bool = True
+) -> VecEnv:
+    """``make_vec_env`` plus VecNormalize when the config asks for it (frozen, raw rewards for evaluation)."""
+    ensure_registered(env_id)
+    env = make_vec_env(env_id, n_envs=n_envs, seed=seed)
+    if normalize is not None:
+        kwargs = dict(normalize)
+        if not training:
+            kwargs.update(training=False, norm_reward=False)
+        env = VecNormalize(env, **kwargs)
+    return env
+
+
+def build_model(
+    algo: str,
+    env: VecEnv,
+    config: RunConfig,
+    seed: int | None = None,
+    tensorboard_log: str | None = None,
+    verbose: int = 0,
+    device: str = "auto",
+) -> BaseAlgorithm:
+    """The package's ``algo`` class configured from ``config`` on ``env``.
+
+    The buffer name resolves through the registry (Dict observation spaces get the Dict variant);
+    ``noise_type``/``noise_std`` become SB3 action noise, as in rl-baselines3-zoo.
+    """
+    if algo not in ALGOS:
+        raise ValueError(f"unknown algo {algo!r}; choose one of {', '.join(ALGOS)}")
+    from gymnasium import spaces
+
+    kwargs = copy.deepcopy(config.model_kwargs)  # SB3 mutates policy_kwargs in place
+    if algo != "sac":
+        for key in ("kl_coef", "d_kl_max"):
+            if key in kwargs:
+                raise ValueError(f"hyperparameter {key!r} only applies to sac, not {algo}")
+    buffer_class = get_buffer_class(config.buffer, dict_observations=isinstance(env.observation_space, spaces.Dict))
+    kwargs.update(replay_buffer_class=buffer_class, replay_buffer_kwargs=dict(config.buffer_kwargs))
+    if config.noise_type is not None:
+        n_actions = env.action_space.shape[0]
+        mean, sigma = np.zeros(n_actions), config.noise_std * np.ones(n_actions)
+        noises = {"normal": NormalActionNoise, "ornstein-uhlenbeck": OrnsteinUhlenbeckActionNoise}
+        if config.noise_type not in noises:
+            raise ValueError(f"unknown noise_type {config.noise_type!r}; choose one of {', '.join(noises)}")
+        kwargs["action_noise"] = noises[config.noise_type](mean, sigma)
+    return ALGOS[algo](
+        config.policy, env, seed=seed, tensorboard_log=tensorboard_log, verbose=verbose, device=device, **kwargs
+    )

@@ -1,0 +1,181 @@
+"""Zoo-style hyperparameter files: load an entry, apply ``-params`` overrides, split it for the builder.
+
+The files follow rl-baselines3-zoo's format (keyed by env id; ``policy_kwargs`` and
+``replay_buffer_kwargs`` may be strings such as ``"dict(net_arch=[256, 256])"``;
+``replay_buffer_class`` is a registry name here, e.g. ``fer``).
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import importlib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+HYPERPARAMS_DIR = Path(__file__).parent / "hyperparams"
+
+# Keys the zoo handles itself rather than passing to the algorithm's constructor.
+_RUN_KEYS = {"n_timesteps", "policy", "n_envs", "normalize", "noise_type", "noise_std"}
+_UNSUPPORTED_KEYS = {"env_wrapper", "frame_stack", "callback", "vec_env_wrapper", "normalize_kwargs"}
+# SAC-FER's own constructor arguments: not understood by stock SB3 (hence by rl_zoo3).
+SB3_FER_ONLY_KEYS = {"kl_coef", "d_kl_max"}
+
+
+def _evaluate(value: Any, key: str) -> Any:
+    """Turn zoo-style strings such as ``"dict(net_arch=[64, 64])"`` into Python objects."""
+    if not isinstance(value, str):
+        return value
+    import torch.nn as nn
+
+    try:
+        return eval(value, {"__builtins__": {}}, {"dict": dict, "nn": nn, "list": list, "tuple": tuple})
+    except Exception as error:
+        raise ValueError(f"hyperparameter {key}={value!r} is not a valid Python expression: {error}") from None
+
+
+def hyperparams_file(algo: str) -> Path:
+    """The package's YAML file for ``algo``."""
+    return HYPERPARAMS_DIR / f"{algo}.yml"
+
+
+def load_entries(algo: str, conf: str | Path | None = None) -> dict[str, dict[str, Any]]:
+    """All entries of a hyperparameter source, keyed by env id.
+
+    Parameters
+    ----------
+    algo : str
+        ``sac``, ``td3`` or ``ddpg``: selects the package's file when ``conf`` is None.
+    conf : str or Path, optional
+        A YAML file, or (as rl_zoo3's ``-conf``) an importable module exposing ``hyperparams``.
+    """
+    if conf is None:
+        path = hyperparams_file(algo)
+    elif str(conf).endswith((".yml", ".yaml")):
+        path = Path(conf)
+        if not path.is_file():
+            raise ValueError(f"hyperparameter file {str(conf)!r} does not exist")
+    else:
+        try:
+            return copy.deepcopy(importlib.import_module(str(conf)).hyperparams)
+        except (ImportError, AttributeError) as error:
+            raise ValueError(
+                f"-conf {conf!r} is neither a .yml file nor a module with `hyperparams`: {error}"
+            ) from None
+    with open(path) as stream:
+        entries = yaml.safe_load(stream)
+    if not isinstance(entries, dict):
+        raise ValueError(f"hyperparameter file {str(path)!r} is not a mapping of env ids to entries")
+    return entries
+
+
+def load_hyperparams(algo: str, env_id: str, conf: str | Path | None = None) -> dict[str, Any]:
+    """The raw entry for ``env_id`` (a copy), as written in the file."""
+    entries = load_entries(algo, conf)
+    if env_id not in entries:
+        source = conf or hyperparams_file(algo).name
+        raise ValueError(f"no hyperparameters for env {env_id!r} in {source}; available: {', '.join(sorted(entries))}")
+    return copy.deepcopy(entries[env_id])
+
+
+def parse_override(text: str) -> tuple[str, Any]:
+    """``"key:value"`` -> ``(key, value)`` with the value read as YAML (numbers, bools, strings)."""
+    key, sep, value = text.partition(":")
+    if not sep or not key:
+        raise ValueError(f"-params entries must look like key:value, got {text!r}")
+    try:
+        return key, yaml.safe_load(value)
+    except yaml.YAMLError:
+        raise ValueError(f"-params {text!r}: value is not valid YAML") from None
+
+
+@dataclass
+class RunConfig:
+    """An entry split into what the builder needs: env settings, buffer, and constructor kwargs."""
+
+    n_timesteps: int
+    policy: str
+    n_envs: int = 1
+    normalize: dict[str, Any] | None = None
+    noise_type: str | None = None
+    noise_std: float = 0.1
+    buffer: str = "uniform"
+    buffer_kwargs: dict[str, Any] = field(default_factory=dict)
+    model_kwargs: dict[str, Any] = field(default_factory=dict)
+
+    def with_buffer(self, name: str) -> RunConfig:
+        """The same config with another buffer; the entry's buffer kwargs apply only to its own buffer."""
+        if name == self.buffer:
+            return copy.deepcopy(self)
+        return dataclasses.replace(copy.deepcopy(self), buffer=name, buffer_kwargs={})
+
+    def to_dict(self) -> dict[str, Any]:
+        """Back to a zoo-style entry (the effective hyperparameters saved next to a trained model)."""
+        entry: dict[str, Any] = {"n_timesteps": self.n_timesteps, "policy": self.policy, "n_envs": self.n_envs}
+        if self.normalize is not None:
+            entry["normalize"] = _zoo_string(self.normalize)
+        if self.noise_type is not None:
+            entry.update(noise_type=self.noise_type, noise_std=self.noise_std)
+        entry["replay_buffer_class"] = self.buffer
+        if self.buffer_kwargs:
+            entry["replay_buffer_kwargs"] = _zoo_string(self.buffer_kwargs)
+        for key, value in self.model_kwargs.items():
+            entry[key] = _zoo_string(value) if isinstance(value, dict) else value
+        return entry
+
+
+def _zoo_string(mapping: dict[str, Any]) -> str:
+    """``{"net_arch": [64]}`` -> ``"dict(net_arch=[64])"``; classes such as ``nn.ReLU`` by name."""
+
+    def render(value: Any) -> str:
+        if isinstance(value, type):
+            return f"nn.{value.__name__}" if value.__module__.startswith("torch.nn") else value.__name__
+        return repr(value)
+
+    return "dict(" + ", ".join(f"{key}={render(value)}" for key, value in mapping.items()) + ")"
+
+
+def parse_hyperparams(entry: dict[str, Any], overrides: dict[str, Any] | None = None) -> RunConfig:
+    """Split a zoo entry (plus ``-params`` overrides) into a ``RunConfig``."""
+    entry = {**entry, **(overrides or {})}
+    unsupported = sorted(_UNSUPPORTED_KEYS & entry.keys())
+    if unsupported:
+        raise ValueError(f"hyperparameter {unsupported[0]!r} is not supported by sb3-fer's trainer")
+    if "policy" not in entry or "n_timesteps" not in entry:
+        raise ValueError("a hyperparameter entry needs at least `policy` and `n_timesteps`")
+    normalize = _evaluate(entry.get("normalize", False), "normalize")
+    if normalize is True:
+        normalize = {}
+    elif normalize is False:
+        normalize = None
+    elif not isinstance(normalize, dict):
+        raise ValueError(f"hyperparameter normalize must be a bool or a dict, got {normalize!r}")
+    buffer_kwargs = _evaluate(entry.get("replay_buffer_kwargs", {}), "replay_buffer_kwargs") or {}
+    if not isinstance(buffer_kwargs, dict):
+        raise ValueError(f"replay_buffer_kwargs must be a dict, got {buffer_kwargs!r}")
+    buffer = entry.get("replay_buffer_class") or "uniform"
+    if not isinstance(buffer, str):
+        buffer = _registry_name(buffer)
+    model_kwargs = {k: _evaluate(v, k) if k == "policy_kwargs" else v for k, v in entry.items()}
+    for key in _RUN_KEYS | {"replay_buffer_class", "replay_buffer_kwargs"}:
+        model_kwargs.pop(key, None)
+    return RunConfig(
+        n_timesteps=int(float(entry["n_timesteps"])),
+        policy=entry["policy"],
+        n_envs=int(entry.get("n_envs", 1)),
+        normalize=normalize,
+        noise_type=entry.get("noise_type"),
+        noise_std=float(entry.get("noise_std", 0.1)),
+        buffer=buffer,
+        buffer_kwargs=buffer_kwargs,
+        model_kwargs=model_kwargs,
+    )
+
+
+def _registry_name(buffer_class: type) -> str:
+    from sb3_fer.buffers import buffer_name
+
+    return buffer_name(buffer_class)

@@ -1,0 +1,57 @@
+# DDPG hyperparameters in rl-baselines3-zoo's format, keyed by env id. MuJoCo values follow the paper's
+# tables (256-256, lr 3e-4 as in its SAC table, batch 256, buffer 1e6) and the DDPG defaults
+# (exploration noise N(0, 0.1)). FER without KL for DDPG (paper Section IV-D).
+# For rl_zoo3 itself use `-conf sb3_fer.zoo.ddpg`.
+
+Pendulum-v1:
+  n_timesteps: 20000
+  policy: 'MlpPolicy'
+  gamma: 0.98
+  buffer_size: 200000
+  learning_starts: 1000
+  noise_type: 'normal'
+  noise_std: 0.1
+  gradient_steps: 1
+  train_freq: 1
+  learning_rate: !!float 1e-3
+  replay_buffer_class: fer
+  replay_buffer_kwargs: "dict(beta1=1/3)"
+  policy_kwargs: "dict(net_arch=[400, 300])"
+
+InvertedDoublePendulum-v5: &mujoco
+  n_timesteps: !!float 1e6
+  policy: 'MlpPolicy'
+  learning_rate: !!float 3e-4
+  buffer_size: 1000000
+  learning_starts: 10000
+  batch_size: 256
+  tau: 0.005
+  gamma: 0.99
+  train_freq: 1
+  gradient_steps: 1
+  noise_type: 'normal'
+  noise_std: 0.1
+  replay_buffer_class: fer
+  replay_buffer_kwargs: "dict(beta1=1/3)"
+  policy_kwargs: "dict(net_arch=[256, 256])"
+
+Hopper-v5:
+  <<: *mujoco
+
+Walker2d-v5:
+  <<: *mujoco
+
+HalfCheetah-v5:
+  <<: *mujoco
+
+Ant-v5:
+  <<: *mujoco
+
+Humanoid-v5:
+  <<: *mujoco
+  n_timesteps: !!float 2e6
+
+racetrack-v1:
+  <<: *mujoco
+  n_timesteps: !!float 1e5
+  learning_starts: 5000

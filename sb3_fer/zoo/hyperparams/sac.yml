@@ -1,0 +1,71 @@
+# SAC hyperparameters in rl-baselines3-zoo's format, keyed by env id.
+# Values for MuJoCo follow the paper's Tables 2-4 (256-256, lr 3e-4, batch 256, tau 5e-3, gamma 0.99,
+# buffer 1e6) with the zoo's 10k random warm-up steps. `replay_buffer_class` is a registry name
+# (uniform, fer, per, ere, cer); its `replay_buffer_kwargs` apply only to that buffer.
+# `kl_coef` and `d_kl_max` are sb3_fer.SAC's eq. 18 parameters (FER buffer only).
+# For rl_zoo3 itself use the Python modules: `-conf sb3_fer.zoo.sac` (same content, real classes).
+
+Pendulum-v1:
+  n_timesteps: 20000
+  policy: 'MlpPolicy'
+  learning_rate: !!float 1e-3
+  learning_starts: 1000
+  batch_size: 256
+  replay_buffer_class: fer
+  replay_buffer_kwargs: "dict(beta1=1/3, d_kl_mid=1.0)"
+  kl_coef: 1.0
+  d_kl_max: 5.0
+  policy_kwargs: "dict(net_arch=[64, 64])"
+
+InvertedDoublePendulum-v5: &mujoco
+  n_timesteps: !!float 1e6
+  policy: 'MlpPolicy'
+  learning_rate: !!float 3e-4
+  buffer_size: 1000000
+  learning_starts: 10000
+  batch_size: 256
+  tau: 0.005
+  gamma: 0.99
+  train_freq: 1
+  gradient_steps: 1
+  ent_coef: 'auto'
+  replay_buffer_class: fer
+  replay_buffer_kwargs: "dict(beta1=1/3, d_kl_mid=1.0)"
+  kl_coef: 1.0
+  d_kl_max: 5.0
+  policy_kwargs: "dict(net_arch=[256, 256])"
+
+Hopper-v5:
+  <<: *mujoco
+
+Walker2d-v5:
+  <<: *mujoco
+
+HalfCheetah-v5:
+  <<: *mujoco
+
+Ant-v5:
+  <<: *mujoco
+
+Humanoid-v5:
+  <<: *mujoco
+  n_timesteps: !!float 2e6
+
+# highway-env's racetrack: the driving stand-in for the paper's CARLA lane keeping. Continuous
+# steering, occupancy-grid observation (flattened by MlpPolicy). Episodes are long (up to 1500 steps).
+racetrack-v1:
+  n_timesteps: !!float 1e5
+  policy: 'MlpPolicy'
+  learning_rate: !!float 3e-4
+  buffer_size: 1000000
+  learning_starts: 5000
+  batch_size: 256
+  tau: 0.005
+  gamma: 0.99
+  train_freq: 1
+  gradient_steps: 1
+  replay_buffer_class: fer
+  replay_buffer_kwargs: "dict(beta1=1/3, d_kl_mid=1.0)"
+  kl_coef: 1.0
+  d_kl_max: 5.0
+  policy_kwargs: "dict(net_arch=[256, 256])"
