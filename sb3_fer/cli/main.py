@@ -13,6 +13,7 @@ from sb3_fer.cli.errors import UserError
 # ``func`` (called with the parsed namespace) as the parser default.
 SUBCOMMANDS = [
     "sb3_fer.cli.sampling_frequency",
+    "sb3_fer.cli.bench",
 ]
 
 

@@ -1,0 +1,77 @@
+"""``sb3-fer bench``: train every (env, buffer, seed) of a grid and record evaluations in ``results.csv``."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from sb3_fer.cli.errors import UserError
+
+
+def _shard(text: str) -> tuple[int, int]:
+    index, sep, count = text.partition("/")
+    try:
+        shard = int(index), int(count)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--shard must look like i/n, got {text!r}") from None
+    if not sep or not (0 <= shard[0] < shard[1]):
+        raise argparse.ArgumentTypeError(f"--shard i/n needs 0 <= i < n, got {text!r}")
+    return shard
+
+
+def add_parser(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "bench",
+        help="benchmark buffers side by side (results.csv, resumable)",
+        description="Train every (env, buffer, seed), evaluating the deterministic policy every E steps "
+        "(10 episodes, separate eval env). Resumes a half-done DIR; finished runs are not redone.",
+    )
+    parser.add_argument("--algo", choices=["sac", "td3", "ddpg"], default="sac")
+    parser.add_argument("--env", nargs="+", required=True, metavar="ID")
+    parser.add_argument("--buffers", nargs="+", default=["uniform", "per", "fer"], metavar="NAME")
+    parser.add_argument("--seeds", type=int, default=3, help="seeds 0..K-1 (default 3)")
+    parser.add_argument("-n", "--n-timesteps", type=int, required=True, help="env steps per run")
+    parser.add_argument("--eval-freq", type=int, default=5000, help="env steps between evaluations")
+    parser.add_argument("--eval-episodes", type=int, default=10)
+    parser.add_argument("-conf", "--conf", default=None, help="hyperparameter file (default: the package's)")
+    parser.add_argument("-o", "--output", type=Path, required=True, help="results directory")
+    parser.add_argument("--jobs", type=int, default=1, help="parallel processes (default 1)")
+    parser.add_argument("--shard", type=_shard, default=(0, 1), help="run only shard i of n (0-based), e.g. 0/2")
+    parser.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from sb3_fer.benchmark.runner import plan_runs, run_benchmark
+    from sb3_fer.buffers import buffer_names
+    from sb3_fer.envs import ensure_registered
+    from sb3_fer.zoo import load_hyperparams
+
+    for name in args.buffers:
+        if name not in buffer_names():
+            raise UserError(f"unknown buffer {name!r}; choose from {', '.join(buffer_names())}")
+    for env_id in args.env:
+        ensure_registered(env_id)
+        load_hyperparams(args.algo, env_id, args.conf)
+    for flag, value in (("--seeds", args.seeds), ("-n", args.n_timesteps), ("--eval-freq", args.eval_freq)):
+        if value < 1:
+            raise UserError(f"{flag} must be >= 1, got {value}")
+    if args.jobs < 1:
+        raise UserError(f"--jobs must be >= 1, got {args.jobs}")
+    specs = plan_runs(
+        args.algo,
+        args.env,
+        args.buffers,
+        args.seeds,
+        args.n_timesteps,
+        args.eval_freq,
+        args.eval_episodes,
+        args.conf,
+        args.shard,
+    )
+    summaries = run_benchmark(specs, args.output, jobs=args.jobs)
+    for summary in summaries:
+        print(
+            f"done {summary['run_id']}: final return {summary['final_return']:.1f}, "
+            f"{summary['env_steps_per_second']:.1f} env steps/s"
+        )
+    return 0
