@@ -32,9 +32,9 @@ def rows_from_ages(buffer: BaseBuffer, ages: np.ndarray) -> np.ndarray:
     np.ndarray
         Row indices, same shape as ``ages``.
     """
-    rows = (buffer.pos - 1) - ages
+    rows = np.subtract(buffer.pos - 1, ages)
     if buffer.full:
-        rows %= buffer.buffer_size
+        np.remainder(rows, buffer.buffer_size, out=rows)
     return rows
 
 
