@@ -14,6 +14,7 @@ from sb3_fer.cli.errors import UserError
 SUBCOMMANDS = [
     "sb3_fer.cli.sampling_frequency",
     "sb3_fer.cli.bench",
+    "sb3_fer.cli.report",
 ]
 
 

@@ -1,0 +1,345 @@
+"""Metric functions of the benchmark report: bootstrap intervals, IQM, probability of improvement, AUC, thresholds.
+
+Interval estimates are percentile bootstraps from :func:`scipy.stats.bootstrap` with a fixed seed. With several
+samples (one per env) scipy resamples each sample independently, which is the stratified bootstrap of rliable
+(Agarwal et al., "Deep RL at the Edge of the Statistical Precipice", NeurIPS 2021): seeds are resampled within
+each env, envs are kept. Point estimates of IQM and probability of improvement come from ``rliable.metrics`` when
+rliable is importable and from the same formulas in scipy otherwise; the bootstrap replicates always use the
+vectorised scipy forms (``rliable.library`` needs ``arch`` and draws from numpy's global random state).
+"""
+
+from __future__ import annotations
+
+import inspect
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from importlib import metadata
+from types import ModuleType
+from typing import Any
+
+import numpy as np
+from scipy import integrate, stats
+
+IQM_TRIM = 0.25
+BOOTSTRAP_METHOD = "percentile"
+# Bound on resampled elements held at once by scipy.stats.bootstrap (memory only, not the result).
+_BATCH_ELEMENTS = 4_000_000
+
+
+def _load_rliable_metrics() -> ModuleType | None:
+    try:
+        from rliable import metrics
+    except Exception:  # not installed, or a dependency of it fails to import: fall back to scipy
+        return None
+    return metrics
+
+
+_RLIABLE_METRICS = _load_rliable_metrics()
+
+
+def statistics_backend() -> str:
+    """Which library computes the aggregate metrics, as one line for the report."""
+    scipy_part = f"confidence intervals: stratified {BOOTSTRAP_METHOD} bootstrap, scipy.stats.bootstrap"
+    if _RLIABLE_METRICS is None:
+        return f"point estimates: scipy (rliable not importable); {scipy_part}"
+    try:
+        version = metadata.version("rliable")
+    except metadata.PackageNotFoundError:
+        version = "unknown version"
+    return f"point estimates: rliable.metrics ({version}); {scipy_part}"
+
+
+@dataclass(frozen=True)
+class Estimate:
+    """A point estimate with a bootstrap confidence interval (``nan`` bounds when it cannot be computed)."""
+
+    value: float
+    low: float
+    high: float
+
+
+def _rng_keyword() -> str:
+    # scipy >= 1.15 names the generator ``rng``; older releases call it ``random_state``.
+    return "rng" if "rng" in inspect.signature(stats.bootstrap).parameters else "random_state"
+
+
+def bootstrap_interval(
+    samples: Sequence[np.ndarray],
+    statistic: Callable[..., Any],
+    *,
+    n_resamples: int = 10_000,
+    confidence: float = 0.95,
+    seed: int = 0,
+    axis: int = -1,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Percentile bootstrap interval; each sample is resampled independently (stratified over samples).
+
+    Parameters
+    ----------
+    samples : sequence of np.ndarray
+        The samples; observations lie along ``axis`` and every sample needs at least two.
+    statistic : callable
+        ``statistic(*samples, axis=axis)``, vectorised: it reduces ``axis`` and broadcasts over the others.
+    n_resamples : int
+        Bootstrap replicates.
+    confidence : float
+        Coverage of the interval, e.g. 0.95.
+    seed : int
+        Seed of the ``numpy.random.Generator`` that draws the resamples.
+    axis : int
+        Axis of the observations.
+
+    Returns
+    -------
+    tuple of np.ndarray
+        Lower and upper bounds, shaped like ``statistic``'s output.
+    """
+    samples = tuple(np.asarray(sample, dtype=float) for sample in samples)
+    per_resample = sum(sample.size for sample in samples)
+    result = stats.bootstrap(
+        samples,
+        statistic,
+        n_resamples=n_resamples,
+        batch=max(1, _BATCH_ELEMENTS // max(1, per_resample)),
+        vectorized=True,
+        paired=False,
+        axis=axis,
+        confidence_level=confidence,
+        method=BOOTSTRAP_METHOD,
+        **{_rng_keyword(): np.random.default_rng(seed)},
+    )
+    return np.asarray(result.confidence_interval.low), np.asarray(result.confidence_interval.high)
+
+
+def mean_estimate(
+    values: np.ndarray, *, n_resamples: int = 10_000, confidence: float = 0.95, seed: int = 0
+) -> Estimate:
+    """Mean over seeds with a percentile bootstrap interval (``nan`` bounds for a single seed).
+
+    Parameters
+    ----------
+    values : np.ndarray
+        One value per seed.
+    n_resamples, confidence, seed
+        See :func:`bootstrap_interval`.
+
+    Returns
+    -------
+    Estimate
+    """
+    values = np.asarray(values, dtype=float)
+    if values.size == 0:
+        return Estimate(math.nan, math.nan, math.nan)
+    if values.size < 2:
+        return Estimate(float(values.mean()), math.nan, math.nan)
+    low, high = bootstrap_interval([values], np.mean, n_resamples=n_resamples, confidence=confidence, seed=seed)
+    return Estimate(float(values.mean()), float(low), float(high))
+
+
+def curve_band(
+    curves: np.ndarray, *, n_resamples: int = 10_000, confidence: float = 0.95, seed: int = 0
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Seed-mean learning curve and its pointwise bootstrap band.
+
+    Parameters
+    ----------
+    curves : np.ndarray
+        Shape ``(n_seeds, n_steps)``.
+    n_resamples, confidence, seed
+        See :func:`bootstrap_interval`.
+
+    Returns
+    -------
+    tuple of np.ndarray
+        Mean, lower and upper bound, each of shape ``(n_steps,)``; the bounds are ``nan`` for one seed.
+    """
+    curves = np.asarray(curves, dtype=float)
+    mean = curves.mean(axis=0)
+    if curves.shape[0] < 2:
+        return mean, np.full_like(mean, np.nan), np.full_like(mean, np.nan)
+    low, high = bootstrap_interval([curves], np.mean, n_resamples=n_resamples, confidence=confidence, seed=seed, axis=0)
+    return mean, low, high
+
+
+def interquartile_mean(*samples: np.ndarray, axis: int = -1) -> np.ndarray:
+    """IQM: the 25% trimmed mean of all runs of all envs pooled (rliable's ``aggregate_iqm``), vectorised."""
+    return stats.trim_mean(np.concatenate(samples, axis=axis), IQM_TRIM, axis=axis)
+
+
+def probability_of_improvement(*pairs: np.ndarray, axis: int = -1) -> np.ndarray:
+    """Average over envs of ``P(X > Y) = U / (n m)`` (Mann-Whitney ``U`` of X, ties count one half), vectorised.
+
+    Parameters
+    ----------
+    *pairs : np.ndarray
+        ``x_env1, y_env1, x_env2, y_env2, ...``: scores of the method X and of the baseline Y per env.
+    axis : int
+        Axis of the runs.
+
+    Returns
+    -------
+    np.ndarray
+        Probability that a run of X beats a run of Y on a random env.
+    """
+    if len(pairs) % 2 or not pairs:
+        raise ValueError(f"pairs must be x, y per env (an even, positive count), got {len(pairs)} arrays")
+    per_env = []
+    for x, y in zip(pairs[::2], pairs[1::2]):
+        u = stats.mannwhitneyu(x, y, axis=axis, alternative="greater", method="asymptotic").statistic
+        per_env.append(np.asarray(u) / (x.shape[axis] * y.shape[axis]))
+    return np.mean(per_env, axis=0)
+
+
+def _all_resamplable(samples: Sequence[np.ndarray]) -> bool:
+    return all(np.asarray(sample).size >= 2 for sample in samples)
+
+
+def iqm_estimate(
+    scores_per_env: Sequence[np.ndarray], *, n_resamples: int = 10_000, confidence: float = 0.95, seed: int = 0
+) -> Estimate:
+    """IQM of normalised scores over envs with a stratified bootstrap interval.
+
+    Parameters
+    ----------
+    scores_per_env : sequence of np.ndarray
+        One array of run scores (one per seed) per env; the counts may differ between envs.
+    n_resamples, confidence, seed
+        See :func:`bootstrap_interval`.
+
+    Returns
+    -------
+    Estimate
+        ``nan`` bounds when an env has fewer than two runs (a stratum that cannot be resampled).
+    """
+    samples = [np.asarray(scores, dtype=float).ravel() for scores in scores_per_env]
+    if _RLIABLE_METRICS is not None:
+        # rliable wants a (runs x tasks) matrix; the trimmed mean pools all entries, so one column is equivalent.
+        value = float(_RLIABLE_METRICS.aggregate_iqm(np.concatenate(samples)[:, None]))
+    else:
+        value = float(interquartile_mean(*samples))
+    if not _all_resamplable(samples):
+        return Estimate(value, math.nan, math.nan)
+    low, high = bootstrap_interval(
+        samples, interquartile_mean, n_resamples=n_resamples, confidence=confidence, seed=seed
+    )
+    return Estimate(value, float(low), float(high))
+
+
+def improvement_estimate(
+    method_scores: Sequence[np.ndarray],
+    baseline_scores: Sequence[np.ndarray],
+    *,
+    n_resamples: int = 10_000,
+    confidence: float = 0.95,
+    seed: int = 0,
+) -> Estimate:
+    """Probability of improvement of a method over a baseline, averaged over envs, with a bootstrap interval.
+
+    Parameters
+    ----------
+    method_scores, baseline_scores : sequence of np.ndarray
+        Per env, the run scores of the method and of the baseline (same env order).
+    n_resamples, confidence, seed
+        See :func:`bootstrap_interval`; all ``2 * n_envs`` samples are resampled independently.
+
+    Returns
+    -------
+    Estimate
+    """
+    if len(method_scores) != len(baseline_scores) or not method_scores:
+        raise ValueError("method_scores and baseline_scores need the same, positive number of envs")
+    pairs: list[np.ndarray] = []
+    for x, y in zip(method_scores, baseline_scores):
+        pairs += [np.asarray(x, dtype=float).ravel(), np.asarray(y, dtype=float).ravel()]
+    if _RLIABLE_METRICS is not None:
+        value = float(
+            np.mean(
+                [
+                    _RLIABLE_METRICS.probability_of_improvement(x[:, None], y[:, None])
+                    for x, y in zip(pairs[::2], pairs[1::2])
+                ]
+            )
+        )
+    else:
+        value = float(probability_of_improvement(*pairs))
+    if not _all_resamplable(pairs):
+        return Estimate(value, math.nan, math.nan)
+    low, high = bootstrap_interval(
+        pairs, probability_of_improvement, n_resamples=n_resamples, confidence=confidence, seed=seed
+    )
+    return Estimate(value, float(low), float(high))
+
+
+def normalized_auc(steps: np.ndarray, returns: np.ndarray) -> np.ndarray:
+    """Trapezoid area under ``returns`` over ``steps`` divided by the step span: a mean return over the span.
+
+    Parameters
+    ----------
+    steps : np.ndarray
+        Increasing eval steps, shape ``(n_steps,)``, at least two.
+    returns : np.ndarray
+        Shape ``(..., n_steps)``.
+
+    Returns
+    -------
+    np.ndarray
+        Shape ``returns.shape[:-1]``.
+    """
+    steps = np.asarray(steps, dtype=float)
+    if steps.size < 2 or np.any(np.diff(steps) <= 0):
+        raise ValueError(f"normalized_auc needs at least two increasing steps, got {steps.tolist()}")
+    return integrate.trapezoid(np.asarray(returns, dtype=float), steps, axis=-1) / (steps[-1] - steps[0])
+
+
+def default_threshold(best_final: float, fraction: float = 0.8) -> float:
+    """``best - (1 - fraction) * |best|``: ``fraction * best`` for a positive best return, below it otherwise."""
+    return float(best_final - (1.0 - fraction) * abs(best_final))
+
+
+def first_step_reaching(steps: np.ndarray, curve: np.ndarray, threshold: float) -> int | None:
+    """First step whose ``curve`` value is ``>= threshold``, or ``None`` when it never is."""
+    reached = np.flatnonzero(np.asarray(curve) >= threshold)
+    return int(np.asarray(steps)[reached[0]]) if reached.size else None
+
+
+@dataclass(frozen=True)
+class SpeedUp:
+    """``steps_baseline / steps_method``; ``relation`` is ``"="``, ``">"`` or ``"<"`` (a bound) or ``""`` (none)."""
+
+    ratio: float
+    relation: str
+
+    def __str__(self) -> str:
+        if not self.relation:
+            return "—"
+        text = "inf" if math.isinf(self.ratio) else f"{self.ratio:.2f}"
+        return text if self.relation == "=" else f"{self.relation}{text}"
+
+
+def speed_up(baseline_steps: int | None, method_steps: int | None, last_step: int) -> SpeedUp:
+    """Speed-up of a method over the baseline in steps to the threshold.
+
+    Parameters
+    ----------
+    baseline_steps, method_steps : int or None
+        First step at the threshold, ``None`` when not reached by ``last_step``.
+    last_step : int
+        Last step of the compared grid; a curve that did not reach the threshold would need more than this.
+
+    Returns
+    -------
+    SpeedUp
+        Exact when both reached it, a bound when one did, no value when neither did.
+    """
+    if baseline_steps == 0:
+        return SpeedUp(1.0 if method_steps == 0 else 0.0, "=")
+    if method_steps == 0:
+        return SpeedUp(math.inf, "=")
+    if baseline_steps is not None and method_steps is not None:
+        return SpeedUp(baseline_steps / method_steps, "=")
+    if method_steps is not None:
+        return SpeedUp(last_step / method_steps, ">")
+    if baseline_steps is not None:
+        return SpeedUp(baseline_steps / last_step, "<")
+    return SpeedUp(math.nan, "")

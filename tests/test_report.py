@@ -1,0 +1,281 @@
+"""``sb3-fer report`` on synthetic results whose answers are known in closed form."""
+
+import dataclasses
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from sb3_fer.benchmark import ReportConfig, build_report, load_results, plot_env_curves, write_report
+from sb3_fer.benchmark import statistics as st
+from sb3_fer.cli.main import main
+
+COLUMNS = ["env", "algo", "buffer", "seed", "step", "return", "wall"]
+STEPS = np.arange(0, 10_001, 1000)
+# env -> (fer plateau B, seed spread delta, seed offsets); uniform plateaus at A = 0.9 B.
+ENVS = {"EnvA-v0": (100.0, 1.0, [-2, -1, 0, 1, 2]), "EnvB-v0": (1000.0, 15.0, [-3, -1, 0, 1, 3])}
+FAST = {"n_resamples": 2000}
+
+
+def synthetic(steps=STEPS, seeds=range(5)):
+    """uniform: A min(t/8000, 1) + offset; fer: B min(t/4000, 1) + offset (fer reaches 0.8 B exactly 2x sooner)."""
+    rows = []
+    for env, (plateau, delta, offsets) in ENVS.items():
+        for seed in seeds:
+            offset = offsets[seed] * delta
+            for t in steps:
+                rows.append((env, "sac", "uniform", seed, t, 0.9 * plateau * min(t / 8000, 1) + offset, t / 100))
+                rows.append((env, "sac", "fer", seed, t, plateau * min(t / 4000, 1) + offset, t / 100))
+    return pd.DataFrame(rows, columns=COLUMNS)
+
+
+def write(directory, frame):
+    directory.mkdir(parents=True, exist_ok=True)
+    frame.to_csv(directory / "results.csv", index=False)
+    return directory
+
+
+@pytest.fixture(scope="module")
+def report(tmp_path_factory):
+    results, notes = load_results([write(tmp_path_factory.mktemp("bench"), synthetic())])
+    return build_report(results, ReportConfig(**FAST), notes)
+
+
+def row(frame, **where):
+    mask = np.logical_and.reduce([frame[key] == value for key, value in where.items()])
+    assert mask.sum() == 1, where
+    return frame[mask].iloc[0]
+
+
+def test_final_auc_and_threshold_match_closed_form(report):
+    for env, (plateau, delta, offsets) in ENVS.items():
+        offsets = np.array(offsets) * delta
+        uniform_plateau = 0.9 * plateau
+        # Final = mean of the evals at steps 8000, 9000, 10000: every curve is flat there.
+        for method, level, auc in (
+            ("sac/uniform", uniform_plateau, 0.6 * uniform_plateau),
+            ("sac/fer", plateau, 0.8 * plateau),
+        ):
+            final = row(report.final, env=env, method=method)
+            assert final["n"] == 5
+            assert final["mean"] == pytest.approx(level)
+            assert final["low"] < level < final["high"]
+            assert level + offsets.min() <= final["low"] and final["high"] <= level + offsets.max()
+            runs = report.runs[(report.runs["env"] == env) & (report.runs["method"] == method)].sort_values("seed")
+            np.testing.assert_allclose(runs["final"], level + offsets)
+            np.testing.assert_allclose(runs["last_step"], 10_000)
+            # Ramp to the plateau then flat: area / span = (T/2 + (10000 - T)) / 10000 of the plateau.
+            np.testing.assert_allclose(runs["auc"], auc + offsets)
+            assert row(report.efficiency, env=env, method=method)["auc"] == pytest.approx(auc)
+        uniform = row(report.efficiency, env=env, method="sac/uniform")
+        fer = row(report.efficiency, env=env, method="sac/fer")
+        assert fer["threshold"] == pytest.approx(0.8 * plateau)
+        assert (uniform["steps_to_threshold"], fer["steps_to_threshold"]) == (8000, 4000)
+        assert uniform["speed_up_relation"] == "baseline"
+        assert (fer["speed_up"], fer["speed_up_relation"]) == (2.0, "=")
+
+
+def test_aggregates_match_independent_numpy(report):
+    scores = {}
+    for env, (plateau, delta, offsets) in ENVS.items():
+        finals = {
+            "sac/uniform": 0.9 * plateau + np.array(offsets) * delta,
+            "sac/fer": plateau + np.array(offsets) * delta,
+        }
+        low, high = min(map(np.min, finals.values())), max(map(np.max, finals.values()))
+        norm = row(report.normalization, env=env)
+        assert (norm["low"], norm["high"]) == pytest.approx((low, high))
+        for method, values in finals.items():
+            scores.setdefault(method, []).append((values - low) / (high - low))
+    assert report.aggregate_envs == {"sac": list(ENVS)}
+    for method, per_env in scores.items():
+        pooled = np.sort(np.concatenate(per_env))
+        cut = int(0.25 * pooled.size)
+        aggregate = row(report.aggregate, method=method)
+        assert aggregate["iqm"] == pytest.approx(pooled[cut:-cut].mean())
+        assert aggregate["iqm_low"] < aggregate["iqm"] < aggregate["iqm_high"]
+    fer = row(report.aggregate, method="sac/fer")
+    # Every fer run beats every uniform run on both envs.
+    assert (fer["poi"], fer["poi_low"], fer["poi_high"]) == (1.0, 1.0, 1.0)
+    assert math.isnan(row(report.aggregate, method="sac/uniform")["poi"])
+    rliable_metrics = pytest.importorskip("rliable.metrics")
+    matrix = np.stack(scores["sac/fer"], axis=1)  # runs x tasks
+    assert fer["iqm"] == pytest.approx(rliable_metrics.aggregate_iqm(matrix))
+    assert rliable_metrics.probability_of_improvement(matrix, np.stack(scores["sac/uniform"], axis=1)) == 1.0
+
+
+def resample(rng, sample, reps):
+    """``reps`` bootstrap resamples of a 1-D sample, shape ``(reps, n)``, drawn with numpy only."""
+    return sample[rng.integers(0, sample.size, size=(reps, sample.size))]
+
+
+def test_bootstrap_intervals_agree_with_numpy_resampling():
+    rng = np.random.default_rng(1)
+    strata = [rng.normal(size=5), rng.normal(1.0, 2.0, size=8)]
+    reps = 20_000
+    # Stratified: resample seeds within each stratum, pool, 25% trimmed mean (sort, drop 3 of 13 each end).
+    pooled = np.sort(np.concatenate([resample(rng, s, reps) for s in strata], axis=1), axis=1)
+    replicates = pooled[:, 3:-3].mean(axis=1)
+    estimate = st.iqm_estimate(strata, n_resamples=reps, seed=3)
+    np.testing.assert_allclose([estimate.low, estimate.high], np.percentile(replicates, [2.5, 97.5]), atol=0.05)
+    assert estimate == st.iqm_estimate(strata, n_resamples=reps, seed=3)
+    x, y = strata[0] + 0.5, strata[0]
+    mean = st.mean_estimate(x, n_resamples=reps)
+    np.testing.assert_allclose(
+        [mean.low, mean.high], np.percentile(resample(rng, x, reps).mean(axis=1), [2.5, 97.5]), atol=0.05
+    )
+    a, b = resample(rng, x, reps)[:, :, None], resample(rng, y, reps)[:, None, :]
+    poi = (a > b).mean(axis=(1, 2)) + 0.5 * (a == b).mean(axis=(1, 2))
+    improvement = st.improvement_estimate([x], [y], n_resamples=reps)
+    assert improvement.value == pytest.approx(np.mean(x[:, None] > y[None, :]))
+    np.testing.assert_allclose([improvement.low, improvement.high], np.percentile(poi, [2.5, 97.5]), atol=0.05)
+    single = st.mean_estimate(np.array([3.0]))
+    assert single.value == 3.0 and math.isnan(single.low) and math.isnan(single.high)
+
+
+def test_threshold_and_speed_up_definitions():
+    assert st.default_threshold(200.0) == pytest.approx(160.0)
+    assert st.default_threshold(-200.0) == pytest.approx(-240.0)  # below the best, so reachable
+    assert st.first_step_reaching(np.array([0, 10, 20]), np.array([1.0, 5.0, 9.0]), 5.0) == 10
+    assert st.first_step_reaching(np.array([0, 10]), np.array([1.0, 2.0]), 5.0) is None
+    assert str(st.speed_up(8000, 4000, 10_000)) == "2.00"
+    assert str(st.speed_up(None, 4000, 10_000)) == ">2.50"
+    assert str(st.speed_up(5000, None, 10_000)) == "<0.50"
+    assert str(st.speed_up(None, None, 10_000)) == "—"
+
+
+def test_shards_duplicates_truncated_rows_and_unfinished_run(tmp_path):
+    full = synthetic()
+    short = (full["env"] == "EnvA-v0") & (full["buffer"] == "fer") & (full["seed"] == 3) & (full["step"] > 7000)
+    frame = full[~short].reset_index(drop=True)
+    write(tmp_path / "a", frame.iloc[: len(frame) // 2 + 40])  # 40 rows also in shard b
+    write(tmp_path / "b", frame.iloc[len(frame) // 2 :])
+    with open(tmp_path / "b" / "results.csv", "a") as file:
+        file.write("EnvA-v0,sac,fer,4,11000,12")  # a row cut off mid-write
+    results, notes = load_results([tmp_path / "a", tmp_path / "b"])
+    assert len(results) == len(frame)
+    assert any("dropped 40 repeated" in note for note in notes)
+    assert any("malformed last row" in note for note in notes)
+    report = build_report(results, ReportConfig(**FAST), notes)
+    grid = row(report.grids, env="EnvA-v0")
+    assert (grid["last_step"], grid["max_step_reached"]) == (7000, 10_000)
+    assert "sac/fer seed 3 (7000)" in grid["limited_by"]
+    assert row(report.grids, env="EnvB-v0")["last_step"] == 10_000
+    plateau, delta, offsets = ENVS["EnvA-v0"]
+    # EnvA compared on steps <= 7000: uniform finals average 0.9 B t / 8000 over t = 5000, 6000, 7000.
+    assert row(report.final, env="EnvA-v0", method="sac/uniform")["mean"] == pytest.approx(0.9 * plateau * 0.75)
+    assert row(report.final, env="EnvA-v0", method="sac/fer")["mean"] == pytest.approx(plateau)
+    runs = report.runs.set_index(["env", "method", "seed"])
+    assert runs.loc[("EnvA-v0", "sac/fer", 3), "last_step"] == 7000
+    # Threshold 80 on EnvA: uniform's mean curve peaks at 78.75 (t = 7000), so only a bound on the speed-up.
+    fer = row(report.efficiency, env="EnvA-v0", method="sac/fer")
+    assert pd.isna(row(report.efficiency, env="EnvA-v0", method="sac/uniform")["steps_to_threshold"])
+    assert (fer["speed_up"], fer["speed_up_relation"]) == (pytest.approx(7000 / 4000), ">")
+
+
+def test_single_seed_has_no_band_and_says_n1(tmp_path):
+    results, notes = load_results([write(tmp_path / "one", synthetic(seeds=[2]))])
+    report = build_report(results, ReportConfig(**FAST), notes)
+    final = row(report.final, env="EnvA-v0", method="sac/fer")
+    assert final["n"] == 1 and math.isnan(final["low"])
+    figure = plot_env_curves(report, "EnvA-v0")
+    axis = figure.axes[0]
+    labels = [text.get_text() for text in axis.get_legend().get_texts()]
+    assert "sac/fer (n=1)" in labels and "sac/uniform (n=1)" in labels
+    assert not axis.collections  # no fill_between band
+    assert any("single seed" in note for note in report.notes)
+
+
+def test_write_report_files(tmp_path):
+    markdown, report = write_report([write(tmp_path / "bench", synthetic())], tmp_path / "out", ReportConfig(**FAST))
+    out = tmp_path / "out"
+    for env in ENVS:
+        png = out / f"curves_{env}.png"
+        assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 10_000
+        assert f"]({png.name})" in markdown
+    assert (out / "summary.md").read_text() == markdown
+    for header in (
+        "| env | method | n | final return | 95% CI |",
+        "speed-up vs uniform",
+        "| method | envs | runs | IQM",
+    ):
+        assert header in markdown
+    assert "| EnvA-v0 | sac/fer | 5 | 80.00 | [" in markdown  # AUC row
+    assert "| 4000 | 2.00 |" in markdown
+    assert "| sac/fer | 2 | 10 |" in markdown and "| 1.000 | [1.000, 1.000] |" in markdown
+    assert "common step grid" in markdown
+    runs = pd.read_csv(out / "runs.csv")
+    assert len(runs) == 20 and {"final", "auc", "score", "last_step"} <= set(runs.columns)
+    assert len(pd.read_csv(out / "final_returns.csv")) == len(pd.read_csv(out / "sample_efficiency.csv")) == 4
+    pd.testing.assert_frame_equal(pd.read_csv(out / "aggregate.csv"), report.aggregate, check_dtype=False)
+
+
+def test_cli_end_to_end(tmp_path):
+    bench = write(tmp_path / "bench", synthetic())
+    command = [sys.executable, "-m", "sb3_fer.cli.main", "report", bench, "-o", tmp_path / "out"]
+    options = ["--threshold", "EnvA-v0=85", "--normalize", "EnvB-v0=0:1000", "--n-resamples", "1000"]
+    result = subprocess.run(command + options, capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.startswith("# Benchmark report")
+    assert result.stdout.strip() == (tmp_path / "out" / "summary.md").read_text().strip()
+    assert "85.00 (given)" in result.stdout and "| EnvB-v0 | 0.00 | 1000.00 | given |" in result.stdout
+
+
+@pytest.mark.parametrize(
+    ("setup", "extra", "message"),
+    [
+        ("missing", [], "no such directory"),
+        ("empty_dir", [], "has no results.csv"),
+        ("bad_columns", [], "columns must be exactly"),
+        ("bad_row", [], "malformed data row 1"),
+        ("good", ["--threshold", "EnvC-v0=3"], "unknown env 'EnvC-v0'"),
+        ("good", ["--normalize", "EnvA-v0=5"], "ENV=LOW:HIGH"),
+    ],
+)
+def test_cli_user_errors_are_one_line(tmp_path, capsys, setup, extra, message):
+    directory = tmp_path / "d"
+    if setup != "missing":
+        directory.mkdir()
+    if setup == "bad_columns":
+        (directory / "results.csv").write_text("env,algo,buffer,seed,step,reward,wall\nA,sac,fer,0,0,1.0,0.1\n")
+    elif setup == "bad_row":
+        frame = synthetic().head(3).astype(object)
+        frame.loc[0, "step"] = "abc"
+        write(directory, frame)
+    elif setup == "good":
+        write(directory, synthetic())
+    assert main(["report", str(directory), "-o", str(tmp_path / "out"), "--n-resamples", "200", *extra]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("sb3-fer report: error:") and message in err
+
+
+def test_scipy_fallback_matches_rliable_path(monkeypatch):
+    rng = np.random.default_rng(2)
+    strata, baseline = [rng.normal(size=4), rng.normal(size=6)], [rng.normal(size=4), rng.normal(size=5)]
+    with_library = st.iqm_estimate(strata, n_resamples=500), st.improvement_estimate(strata, baseline, n_resamples=500)
+    monkeypatch.setattr(st, "_RLIABLE_METRICS", None)
+    assert "scipy (rliable not importable)" in st.statistics_backend()
+    fallback = st.iqm_estimate(strata, n_resamples=500), st.improvement_estimate(strata, baseline, n_resamples=500)
+    for library_estimate, scipy_estimate in zip(with_library, fallback):
+        np.testing.assert_allclose(dataclasses.astuple(library_estimate), dataclasses.astuple(scipy_estimate))
+
+
+def test_methods_are_aggregated_per_algo():
+    extra = synthetic()
+    extra = extra[(extra["env"] == "EnvA-v0") & (extra["buffer"] == "fer")].assign(algo="td3")
+    report = build_report(pd.concat([synthetic(), extra], ignore_index=True), ReportConfig(**FAST))
+    assert report.aggregate_envs == {"sac": ["EnvA-v0", "EnvB-v0"], "td3": ["EnvA-v0"]}
+    td3 = row(report.aggregate, method="td3/fer")
+    assert td3["n_envs"] == 1 and td3["n_runs"] == 5 and math.isnan(td3["poi"])
+    assert row(report.efficiency, env="EnvA-v0", method="td3/fer")["speed_up_relation"] == "no baseline"
+    assert row(report.aggregate, method="sac/fer")["poi"] == 1.0
+
+
+def test_columns_match_what_bench_writes():
+    from sb3_fer.benchmark import RESULT_COLUMNS
+    from sb3_fer.benchmark.runner import RESULT_COLUMNS as written
+
+    assert tuple(written) == RESULT_COLUMNS
