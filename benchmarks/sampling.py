@@ -17,7 +17,7 @@ import torch as th
 from gymnasium import spaces
 from stable_baselines3.common.buffers import ReplayBuffer
 
-from sb3_fer import FERReplayBuffer
+from sb3_fer import FERReplayBuffer, PERReplayBuffer
 
 OBS_DIM, ACT_DIM = 11, 3
 
@@ -36,9 +36,7 @@ def filled(buffer_class: type[ReplayBuffer], size: int, **kwargs) -> ReplayBuffe
     return buffer
 
 
-def time_interleaved(
-    candidates: dict[str, Callable[[], object]], rounds: int, calls: int
-) -> dict[str, float]:
+def time_interleaved(candidates: dict[str, Callable[[], object]], rounds: int, calls: int) -> dict[str, float]:
     """Median seconds per call of each candidate over ``rounds`` alternating rounds of ``calls`` calls."""
     per_round: dict[str, list[float]] = {name: [] for name in candidates}
     for fn in candidates.values():  # warm-up
@@ -63,6 +61,55 @@ def bench_fer(size: int, batch: int, rounds: int, calls: int) -> dict[str, float
     )
 
 
+def bench_per(size: int, batch: int, rounds: int, calls: int) -> dict[str, float] | None:
+    """Our ``PERReplayBuffer`` against cpprb's, each doing sample + torch batch + update_priorities."""
+    try:
+        import cpprb
+    except ImportError:
+        print("\nPER vs cpprb: skipped, cpprb is not installed (pip install 'sb3-fer[bench]')")
+        return None
+    per = filled(PERReplayBuffer, size)
+    per.reset_priorities()
+    reference = cpprb.PrioritizedReplayBuffer(
+        size,
+        {"obs": {"shape": OBS_DIM}, "act": {"shape": ACT_DIM}, "rew": {}, "next_obs": {"shape": OBS_DIM}, "done": {}},
+        alpha=per.alpha,
+        eps=per.eps,
+    )
+    # Same transitions at the same index (n_envs = 1: our leaf i is row i) and the same non-uniform
+    # priorities, so both sample from one distribution.
+    reference.add(
+        obs=per.observations[:, 0],
+        act=per.actions[:, 0],
+        rew=per.rewards[:, 0],
+        next_obs=per.next_observations[:, 0],
+        done=per.dones[:, 0],
+    )
+    rng = np.random.default_rng(1)
+    initial = rng.exponential(size=size)
+    per.update_priorities(np.arange(size), initial)  # ids are leaves: no slot has been reused yet
+    reference.update_priorities(np.arange(size), initial)
+    assert np.isclose(per.tree.total, np.sum((initial + per.eps) ** per.alpha))
+    td_errors = rng.standard_normal(batch)
+    abs_td_errors = np.abs(td_errors)
+
+    def ours() -> None:
+        samples = per.sample(batch)
+        per.update_priorities(samples.indices, td_errors)
+
+    def theirs() -> None:
+        samples = reference.sample(batch, beta=per.beta)
+        batch_tensors = {key: th.as_tensor(value) for key, value in samples.items() if key != "indexes"}
+        batch_tensors["weights"] = batch_tensors["weights"].reshape(-1, 1)
+        reference.update_priorities(samples["indexes"], abs_td_errors)
+
+    return time_interleaved(
+        {"cpprb sample + torch + update_priorities": theirs, "PERReplayBuffer sample + update_priorities": ours},
+        rounds,
+        calls,
+    )
+
+
 def report(title: str, times: dict[str, float], reference: str) -> None:
     print(f"\n{title}")
     for name, seconds in times.items():
@@ -77,8 +124,12 @@ def main() -> None:
     parser.add_argument("--calls", type=int, default=300)
     args = parser.parse_args()
     th.set_num_threads(1)
-    print(f"buffer {args.size} x (obs {OBS_DIM}, act {ACT_DIM}), batch {args.batch}, {args.rounds} rounds x {args.calls}")
+    shape = f"(obs {OBS_DIM}, act {ACT_DIM})"
+    print(f"buffer {args.size} x {shape}, batch {args.batch}, {args.rounds} rounds x {args.calls}")
     report("FER vs uniform", bench_fer(args.size, args.batch, args.rounds, args.calls), "SB3 ReplayBuffer.sample")
+    per_times = bench_per(args.size, args.batch, args.rounds, args.calls)
+    if per_times is not None:
+        report("PER vs cpprb", per_times, "cpprb sample + torch + update_priorities")
 
 
 if __name__ == "__main__":

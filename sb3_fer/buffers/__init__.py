@@ -2,12 +2,14 @@
 
 from sb3_fer.buffers.fer import FERDictReplayBuffer, FERReplayBuffer, FERReplayBufferSamples
 from sb3_fer.buffers.focused_window import FocusedWindow, truncated_half_normal_ages
+from sb3_fer.buffers.per import PERReplayBuffer, PrioritizedReplayBufferSamples
 from sb3_fer.buffers.recency import CERReplayBuffer, EREReplayBuffer
 from sb3_fer.buffers.registry import buffer_name, buffer_names, get_buffer_class, register_buffer
 
 register_buffer("fer", FERReplayBuffer, FERDictReplayBuffer)
 register_buffer("ere", EREReplayBuffer)
 register_buffer("cer", CERReplayBuffer)
+register_buffer("per", PERReplayBuffer)
 
 __all__ = [
     "CERReplayBuffer",
@@ -16,6 +18,8 @@ __all__ = [
     "FERReplayBuffer",
     "FERReplayBufferSamples",
     "FocusedWindow",
+    "PERReplayBuffer",
+    "PrioritizedReplayBufferSamples",
     "buffer_name",
     "buffer_names",
     "get_buffer_class",

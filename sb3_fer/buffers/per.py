@@ -1,0 +1,309 @@
+"""Proportional prioritized experience replay (Schaul et al. 2016), the PER baseline of SPEC section 6.
+
+Invariants
+----------
+- One sum-tree leaf per stored transition: leaf ``row * n_envs + env``, i.e. the C-order flattening
+  of SB3's ``(buffer_size, n_envs)`` storage, so a batch is gathered with one ``take`` per array.
+- A leaf is non-empty (priority ``> 0``) exactly when its transition can be sampled: rows not yet
+  written and, with ``optimize_memory_usage``, the row at ``pos`` of a full buffer have priority 0.
+- Priorities are ``(|delta| + eps) ** alpha``; a new transition gets ``max_priority``, the largest
+  priority given so far (1.0 to begin with).
+- Every write or invalidation of a row increments its *version*. The ``indices`` handed out by
+  ``sample`` are ``version * (buffer_size * n_envs) + leaf``, so ``update_priorities`` can tell a
+  transition from the one that has since replaced it in the same slot, and skips the stale update.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from typing import Any, NamedTuple
+
+import numpy as np
+import torch as th
+from gymnasium import spaces
+from stable_baselines3.common.buffers import ReplayBuffer
+from stable_baselines3.common.vec_env import VecNormalize
+
+from sb3_fer.buffers.rows import check_not_empty
+from sb3_fer.buffers.sum_tree import SumTree
+
+# Smallest priority stored: keeps a valid transition's leaf non-empty even if (|delta| + eps)^alpha
+# underflows, since an empty leaf means "cannot be sampled".
+_MIN_PRIORITY = np.finfo(np.float64).tiny
+
+
+class PrioritizedReplayBufferSamples(NamedTuple):
+    """SB3's ``ReplayBufferSamples`` plus the importance-sampling weights and the ids to update.
+
+    ``weights`` has shape ``(batch, 1)`` (float32, on the buffer's device). ``indices`` has shape
+    ``(batch,)`` (numpy int64): opaque transition ids to hand back to ``update_priorities``; the leaf
+    (``row * n_envs + env``) is ``indices % (buffer_size * n_envs)``, and equals ``indices`` until a
+    slot is first overwritten.
+    """
+
+    observations: th.Tensor
+    actions: th.Tensor
+    next_observations: th.Tensor
+    dones: th.Tensor
+    rewards: th.Tensor
+    discounts: th.Tensor | None
+    weights: th.Tensor
+    indices: np.ndarray
+
+
+def _check_float(name: str, value: float, low: float, high: float = math.inf, low_inclusive: bool = True) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise TypeError(f"{name} must be a float, got {value!r}")
+    value = float(value)
+    above_low = value >= low if low_inclusive else value > low
+    if not (math.isfinite(value) and above_low and value <= high):
+        bracket = "[" if low_inclusive else "("
+        upper = f"{high:g}]" if math.isfinite(high) else "inf)"
+        raise ValueError(f"{name} must be a finite number in {bracket}{low:g}, {upper}, got {value!r}")
+    return value
+
+
+class PERReplayBuffer(ReplayBuffer):
+    """SB3 replay buffer with proportional prioritized sampling and importance-sampling weights.
+
+    Use it with ``sb3_fer.SAC``, ``sb3_fer.TD3`` or ``sb3_fer.DDPG``, which weight the critic loss by
+    ``weights``, call ``update_priorities`` and anneal ``beta`` to 1. Stock SB3 algorithms accept it
+    but do neither; the buffer warns once when that is detected (see ``warn_after_samples``).
+
+    Parameters
+    ----------
+    buffer_size, observation_space, action_space, device, n_envs, optimize_memory_usage,
+    handle_timeout_termination
+        As in ``stable_baselines3.common.buffers.ReplayBuffer``.
+    alpha : float
+        Priority exponent, ``>= 0`` (0 is uniform sampling). Default 0.6.
+    beta0 : float
+        Initial importance-sampling exponent, in ``[0, 1]``. Default 0.4.
+    eps : float
+        Added to ``|delta|`` so no transition gets priority 0, ``> 0``. Default 1e-6.
+
+    Attributes
+    ----------
+    beta : float
+        Current importance-sampling exponent (starts at ``beta0``); algorithms anneal it to 1.
+    max_priority : float
+        Largest priority given so far; the priority of new transitions.
+    warn_after_samples : int
+        Number of ``sample`` calls without any ``update_priorities`` after which the buffer warns
+        that the algorithm does not feed priorities back (class default 1000; set on an instance).
+    """
+
+    warn_after_samples: int = 1000
+
+    def __init__(
+        self,
+        buffer_size: int,
+        observation_space: spaces.Space,
+        action_space: spaces.Space,
+        device: th.device | str = "auto",
+        n_envs: int = 1,
+        optimize_memory_usage: bool = False,
+        handle_timeout_termination: bool = True,
+        alpha: float = 0.6,
+        beta0: float = 0.4,
+        eps: float = 1e-6,
+    ) -> None:
+        if isinstance(observation_space, spaces.Dict):
+            raise ValueError("observation_space is a Dict space: PERReplayBuffer stores array observations only")
+        self.alpha = _check_float("alpha", alpha, 0.0)
+        self.beta0 = _check_float("beta0", beta0, 0.0, 1.0)
+        self.eps = _check_float("eps", eps, 0.0, low_inclusive=False)
+        super().__init__(
+            buffer_size,
+            observation_space,
+            action_space,
+            device,
+            n_envs=n_envs,
+            optimize_memory_usage=optimize_memory_usage,
+            handle_timeout_termination=handle_timeout_termination,
+        )
+        self.beta = self.beta0
+        self.max_priority = 1.0
+        self.tree = SumTree(self.buffer_size * self.n_envs)
+        # -1: never written; the first write makes it 0, so ids equal leaves until a slot is reused.
+        self._row_version = np.full(self.buffer_size, -1, dtype=np.int64)
+        self._env_offsets = np.arange(self.n_envs, dtype=np.int64)
+        self._n_sample_calls = 0
+        self._priorities_updated = False
+        self._warned = False
+
+    @property
+    def beta(self) -> float:
+        """Importance-sampling exponent; values above 1 (an annealing schedule overshooting) are taken as 1."""
+        return self._beta
+
+    @beta.setter
+    def beta(self, value: float) -> None:
+        self._beta = min(_check_float("beta", value, 0.0), 1.0)
+
+    def _row_leaves(self, row: int) -> np.ndarray:
+        return row * self.n_envs + self._env_offsets
+
+    def add(
+        self,
+        obs: np.ndarray,
+        next_obs: np.ndarray,
+        action: np.ndarray,
+        reward: np.ndarray,
+        done: np.ndarray,
+        infos: list[dict[str, Any]],
+    ) -> None:
+        row = self.pos
+        super().add(obs, next_obs, action, reward, done, infos)
+        self._row_version[row] += 1
+        leaves = self._row_leaves(row)
+        priorities = np.full(self.n_envs, self.max_priority)
+        if self.optimize_memory_usage and self.full:
+            # SB3 just wrote next_obs over the observation of row `pos`, which is now invalid; with a
+            # one-row buffer that is `row` itself, and the later write (priority 0) wins.
+            invalid = self.pos
+            self._row_version[invalid] += 1
+            leaves = np.concatenate([leaves, self._row_leaves(invalid)])
+            priorities = np.concatenate([priorities, np.zeros(self.n_envs)])
+        self.tree._write(leaves, priorities)
+
+    def reset(self) -> None:
+        """Empty the buffer; ids handed out before are stale from now on."""
+        super().reset()
+        self.tree.clear()
+        self._row_version += 1
+        self.max_priority = 1.0
+
+    def reset_priorities(self, priority: float | None = None) -> None:
+        """Give every valid transition the same priority; ids handed out before become stale.
+
+        For storage written without ``add()`` (e.g. a dataset copied into the arrays, then ``pos`` and
+        ``full`` set by hand): it rebuilds the trees from ``pos`` and ``full``.
+
+        Parameters
+        ----------
+        priority : float, optional
+            The priority (``> 0``); defaults to ``max_priority``.
+        """
+        if priority is not None:
+            priority = _check_float("priority", priority, 0.0, low_inclusive=False)
+        priority = self.max_priority if priority is None else priority
+        self.max_priority = max(self.max_priority, priority)
+        row_priority = np.zeros(self.buffer_size)
+        if self.full:
+            row_priority[:] = priority
+            if self.optimize_memory_usage:
+                row_priority[self.pos] = 0.0
+        else:
+            row_priority[: self.pos] = priority
+        self._row_version += 1
+        self.tree.build(np.repeat(row_priority, self.n_envs))
+
+    def sample(self, batch_size: int, env: VecNormalize | None = None) -> PrioritizedReplayBufferSamples:
+        """Draw ``batch_size`` transitions with probability ``p_i / sum_j p_j``, stratified over the mass.
+
+        Parameters
+        ----------
+        batch_size : int
+            Number of transitions.
+        env : VecNormalize, optional
+            Normalises observations and rewards at sample time, as in SB3.
+
+        Returns
+        -------
+        PrioritizedReplayBufferSamples
+            The batch; ``weights[i] = (N * P(i)) ** -beta / max_j (N * P(j)) ** -beta`` over the ``N``
+            valid transitions, which is ``(p_i / p_min) ** -beta``.
+        """
+        check_not_empty(self)
+        if not self.tree.total > 0.0:
+            raise ValueError(
+                "PERReplayBuffer holds transitions but no priorities: call reset_priorities() after writing "
+                "the storage arrays without add()"
+            )
+        self._n_sample_calls += 1
+        if not self._priorities_updated and not self._warned and self._n_sample_calls >= self.warn_after_samples:
+            self._warned = True
+            warnings.warn(
+                f"PERReplayBuffer was sampled {self._n_sample_calls} times but update_priorities() was never "
+                "called: the algorithm neither feeds TD errors back nor uses the IS weights, so this is not "
+                "prioritized replay. Use sb3_fer.SAC, sb3_fer.TD3 or sb3_fer.DDPG.",
+                UserWarning,
+                stacklevel=2,
+            )
+        leaves, priorities = self.tree.stratified_sample(batch_size)
+        # The N and the total mass cancel in the normalised weight (p_i / p_min) ** -beta.
+        priorities /= self.tree.min
+        weights = np.power(priorities, -self._beta, out=priorities).astype(np.float32).reshape(-1, 1)
+        rows = leaves // self.n_envs if self.n_envs > 1 else leaves
+        indices = self._row_version.take(rows)
+        indices *= self.tree.capacity
+        indices += leaves
+        return self._gather(leaves, weights, indices, env)
+
+    def _gather(
+        self, leaves: np.ndarray, weights: np.ndarray, indices: np.ndarray, env: VecNormalize | None
+    ) -> PrioritizedReplayBufferSamples:
+        # Follows SB3 2.9.2 ReplayBuffer._get_samples, with (row, env) = divmod(leaf, n_envs) taken
+        # through C-order flat views of the (buffer_size, n_envs, ...) arrays: one take per array.
+        n_leaves = self.tree.capacity
+        observations = self.observations.reshape(n_leaves, *self.obs_shape)
+        if self.optimize_memory_usage:
+            next_leaves = leaves + self.n_envs
+            next_leaves[next_leaves >= n_leaves] -= n_leaves  # row (row + 1) % buffer_size
+            next_obs = observations.take(next_leaves, axis=0)
+        else:
+            next_obs = self.next_observations.reshape(n_leaves, *self.obs_shape).take(leaves, axis=0)
+        dones = self.dones.reshape(-1).take(leaves)
+        dones *= 1 - self.timeouts.reshape(-1).take(leaves)
+        data = (
+            self._normalize_obs(observations.take(leaves, axis=0), env),
+            self.actions.reshape(n_leaves, self.action_dim).take(leaves, axis=0),
+            self._normalize_obs(next_obs, env),
+            dones.reshape(-1, 1),
+            self._normalize_reward(self.rewards.reshape(-1).take(leaves).reshape(-1, 1), env),
+            weights,
+        )
+        # Every array above is a fresh gather, so the tensors need not copy it again.
+        tensors = [self.to_torch(array, copy=False) for array in data]
+        return PrioritizedReplayBufferSamples(*tensors[:5], discounts=None, weights=tensors[5], indices=indices)
+
+    def update_priorities(self, indices: np.ndarray | th.Tensor, td_errors: np.ndarray | th.Tensor) -> None:
+        """Set the priorities of sampled transitions to ``(|td_error| + eps) ** alpha``.
+
+        Parameters
+        ----------
+        indices : np.ndarray or th.Tensor
+            Shape ``(n,)``: ``indices`` of a batch returned by ``sample``. An id may repeat; its last
+            occurrence wins. Ids of transitions overwritten (or invalidated) since they were sampled
+            are skipped, so a late update never clobbers the newer transition in the same slot.
+        td_errors : np.ndarray or th.Tensor
+            ``n`` TD errors (any shape with ``n`` elements), signed or absolute, finite.
+        """
+        td = td_errors.detach().cpu().numpy() if isinstance(td_errors, th.Tensor) else np.asarray(td_errors)
+        ids = indices.detach().cpu().numpy() if isinstance(indices, th.Tensor) else np.asarray(indices)
+        td = td.astype(np.float64, copy=False).reshape(-1)
+        ids = ids.reshape(-1)
+        if td.shape != ids.shape:
+            raise ValueError(f"td_errors has {td.size} elements but indices has {ids.size}")
+        if not np.isfinite(td).all():
+            raise ValueError(f"td_errors must be finite; got {np.count_nonzero(~np.isfinite(td))} NaN or inf values")
+        if ids.size and (not np.issubdtype(ids.dtype, np.integer) or ids.min() < 0):
+            raise ValueError("indices must be the non-negative integer ids returned by sample()")
+        priorities = np.abs(td)
+        priorities += self.eps
+        np.power(priorities, self.alpha, out=priorities)
+        if not np.isfinite(priorities).all():
+            raise ValueError(f"td_errors too large: (|td_error| + eps) ** {self.alpha} overflows")
+        self._priorities_updated = True
+        versions, leaves = np.divmod(ids.astype(np.int64, copy=False), self.tree.capacity)
+        rows = leaves // self.n_envs if self.n_envs > 1 else leaves
+        fresh = self._row_version.take(rows) == versions
+        if not fresh.all():
+            leaves, priorities = leaves[fresh], priorities[fresh]
+        if leaves.size == 0:
+            return
+        np.maximum(priorities, _MIN_PRIORITY, out=priorities)
+        self.max_priority = max(self.max_priority, float(priorities.max()))
+        self.tree._write(leaves, priorities)

@@ -1,0 +1,253 @@
+"""A batched numpy sum tree with a min tree alongside, for proportional prioritized replay (SPEC section 6).
+
+In the style of Dopamine's ``sum_tree.py``, vectorised: every query of a batch descends the tree at
+once, one tree level per step, so the Python loop runs over the ``log2(capacity)`` levels only.
+
+Layout
+------
+Both trees are complete binary trees stored in heap order in one float64 array each, of length
+``2 * P`` where ``P`` is the smallest power of two ``>= capacity``: the root is at index 1, the
+children of node ``i`` at ``2 i`` and ``2 i + 1``, leaf ``j`` at ``P + j``; index 0 is unused. Leaves
+``capacity <= j < P`` are padding. Any capacity works, at the cost of at most twice the memory.
+
+Invariants
+----------
+- Every leaf of the sum tree is finite and ``>= 0``. A leaf of value 0 is *empty*: it is never
+  returned by a query and does not count in the minimum. Padding leaves are always empty.
+- Every internal node of the sum tree is exactly ``fl(left + right)`` of its children. Updates
+  recompute parents from children (never by propagating a delta), so float drift cannot accumulate
+  however many updates are made.
+- The min tree has the same layout; its leaf is the sum tree's leaf if that is ``> 0`` and ``+inf``
+  otherwise, its internal nodes are ``minimum(left, right)``. Its root is the smallest non-empty leaf.
+- A query never returns an empty leaf, hence never a padding leaf, a leaf beyond ``capacity`` nor one
+  that was never written, even when float rounding makes the query value reach the total mass.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+# Updates recompute the top _TOP_DEPTH levels (up to 2**_TOP_DEPTH nodes) with whole-level slice
+# operations instead of node by node: cheaper once a batch touches a large part of those levels.
+_TOP_DEPTH = 10
+
+
+class SumTree:
+    """Sum tree over ``capacity`` non-negative leaves, with the minimum non-empty leaf kept alongside.
+
+    Parameters
+    ----------
+    capacity : int
+        Number of leaves (``>= 1``), any integer.
+    """
+
+    def __init__(self, capacity: int) -> None:
+        if isinstance(capacity, bool) or int(capacity) != capacity or capacity < 1:
+            raise ValueError(f"capacity must be a positive integer, got {capacity!r}")
+        self.capacity = int(capacity)
+        self.depth = (self.capacity - 1).bit_length()  # number of levels below the root
+        self._first_leaf = 1 << self.depth  # P
+        self._sum = np.zeros(2 * self._first_leaf, dtype=np.float64)
+        self._min = np.full(2 * self._first_leaf, np.inf, dtype=np.float64)
+        self._top_depth = min(self.depth, _TOP_DEPTH)
+        self._offsets: dict[int, np.ndarray] = {}
+
+    @property
+    def total(self) -> float:
+        """Sum of all leaves."""
+        return float(self._sum[1])
+
+    @property
+    def min(self) -> float:
+        """Smallest non-empty leaf; ``inf`` when every leaf is empty."""
+        return float(self._min[1])
+
+    def clear(self) -> None:
+        """Empty every leaf."""
+        self._sum.fill(0.0)
+        self._min.fill(np.inf)
+
+    def get(self, leaves: np.ndarray) -> np.ndarray:
+        """Values of ``leaves`` (integers in ``[0, capacity)``, any shape); a new array of that shape."""
+        leaves = self._check_leaves(leaves)
+        return self._sum[leaves + self._first_leaf]
+
+    def set(self, leaves: np.ndarray, values: np.ndarray) -> None:
+        """Write ``values`` into ``leaves`` and recompute their ancestors.
+
+        Parameters
+        ----------
+        leaves : np.ndarray
+            Shape ``(n,)``, integers in ``[0, capacity)``. A leaf may appear several times: the last
+            occurrence wins, as if the writes were made one after the other.
+        values : np.ndarray
+            Shape ``(n,)`` (or a scalar), finite and ``>= 0``; 0 empties the leaf.
+        """
+        leaves = self._check_leaves(leaves).reshape(-1)
+        values = np.broadcast_to(np.asarray(values, dtype=np.float64), leaves.shape)
+        if not np.isfinite(values).all() or (values < 0).any():
+            raise ValueError("values must be finite and >= 0")
+        self._write(leaves, values)
+
+    def build(self, values: np.ndarray) -> None:
+        """Replace every leaf at once, in O(capacity) (cheaper than ``set`` for a full rewrite).
+
+        Parameters
+        ----------
+        values : np.ndarray
+            Shape ``(capacity,)``, finite and ``>= 0``.
+        """
+        values = np.asarray(values, dtype=np.float64)
+        if values.shape != (self.capacity,):
+            raise ValueError(f"values must have shape ({self.capacity},), got {values.shape}")
+        if not np.isfinite(values).all() or (values < 0).any():
+            raise ValueError("values must be finite and >= 0")
+        self.clear()
+        first = self._first_leaf
+        self._sum[first : first + self.capacity] = values
+        self._min[first : first + self.capacity] = np.where(values > 0, values, np.inf)
+        self._recompute_levels_above(first)
+
+    def _recompute_levels_above(self, width: int) -> None:
+        """Recompute, level by level, every node above the level of ``width`` nodes (a power of two)."""
+        for tree, combine in ((self._sum, np.add), (self._min, np.minimum)):
+            level = width
+            while level > 1:
+                children = tree[level : 2 * level].reshape(-1, 2)
+                level //= 2
+                # fl(a + b) == fl(b + a): bit-identical to the parents _write computes child-first.
+                combine(children[:, 0], children[:, 1], out=tree[level : 2 * level])
+
+    def find(self, prefix_sums: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The leaf where each cumulative sum falls: ``i`` such that ``sum(leaves[:i]) <= s < sum(leaves[:i+1])``.
+
+        Parameters
+        ----------
+        prefix_sums : np.ndarray
+            Shape ``(n,)``, finite and ``>= 0``. Values ``>= total`` (float rounding) give the last
+            non-empty leaf.
+
+        Returns
+        -------
+        leaves : np.ndarray
+            Shape ``(n,)``, int64, never an empty leaf.
+        values : np.ndarray
+            Shape ``(n,)``, float64, the values of ``leaves`` (all ``> 0``).
+        """
+        targets = np.array(prefix_sums, dtype=np.float64).reshape(-1)
+        if not np.isfinite(targets).all() or (targets < 0).any():
+            raise ValueError("prefix_sums must be finite and >= 0")
+        self._check_not_empty()
+        return self._find(targets)
+
+    def stratified_sample(self, batch_size: int, uniform: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """Draw ``batch_size`` leaves with probability proportional to their value, one per segment.
+
+        The total mass is cut into ``batch_size`` equal segments and one point is drawn uniformly in
+        each (Schaul et al. 2016, Appendix B.2.1), so a batch covers the distribution evenly.
+
+        Parameters
+        ----------
+        batch_size : int
+            Number of draws (``>= 1``).
+        uniform : np.ndarray, optional
+            Shape ``(batch_size,)``, the positions within the segments in ``[0, 1]``; defaults to
+            ``np.random.random(batch_size)``, numpy's global state, which SB3's ``set_random_seed`` seeds.
+
+        Returns
+        -------
+        leaves : np.ndarray
+            Shape ``(batch_size,)``, int64, never an empty leaf.
+        values : np.ndarray
+            Shape ``(batch_size,)``, float64, the values of ``leaves`` (all ``> 0``).
+        """
+        total = self._check_not_empty()
+        targets = np.random.random(batch_size) if uniform is None else np.array(uniform, dtype=np.float64)
+        offsets = self._offsets.get(batch_size)
+        if offsets is None:
+            offsets = self._offsets[batch_size] = np.arange(batch_size, dtype=np.float64)
+        targets += offsets
+        targets *= total / batch_size
+        return self._find(targets)
+
+    def _check_not_empty(self) -> float:
+        total = self._sum[1]
+        if not total > 0.0:
+            raise ValueError("the sum tree is empty: every leaf is 0")
+        if not np.isfinite(total):
+            raise ValueError(f"the total mass of the sum tree overflowed ({total}); use smaller values")
+        return float(total)
+
+    def _check_leaves(self, leaves: np.ndarray) -> np.ndarray:
+        leaves = np.asarray(leaves)
+        if leaves.size and (
+            not np.issubdtype(leaves.dtype, np.integer) or leaves.min() < 0 or leaves.max() >= self.capacity
+        ):
+            raise ValueError(f"leaves must be integers in [0, {self.capacity})")
+        return leaves.astype(np.int64, copy=False)
+
+    def _find(self, targets: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        # Fast descent first; a query that float rounding walked into an empty subtree (its target at
+        # or past the mass of a node) lands on an empty leaf and is redone with the guarded descent.
+        nodes = self._descend(targets.copy(), guarded=False)
+        values = self._sum.take(nodes)
+        empty = values == 0.0
+        if empty.any():
+            nodes[empty] = self._descend(targets[empty], guarded=True)
+            values[empty] = self._sum.take(nodes[empty])
+        nodes -= self._first_leaf
+        return nodes, values
+
+    def _descend(self, targets: np.ndarray, guarded: bool) -> np.ndarray:
+        """Node index of the leaf each target falls in; ``targets`` is consumed (overwritten).
+
+        Unguarded, a target goes right when it is at least the left child's mass. Guarded, it goes
+        right only if the right child is non-empty too. The root is non-empty and a target never
+        enters an empty node (it goes left only when ``target < left`` or the right one is empty), so
+        the guarded descent always ends on a non-empty leaf.
+        """
+        tree = self._sum
+        # `nodes` holds the left child of the current node, doubled at the end of each level.
+        nodes = np.full(len(targets), 2, dtype=np.int64)
+        for _ in range(self.depth):
+            left = tree.take(nodes)
+            go_right = targets >= left
+            if guarded:
+                go_right &= tree.take(nodes + 1) > 0.0
+            left *= go_right  # cheaper than subtract(where=...)
+            targets -= left
+            nodes += go_right
+            nodes += nodes
+        nodes >>= 1
+        return nodes
+
+    def _write(self, leaves: np.ndarray, values: np.ndarray) -> None:
+        """``set`` without the argument checks: ``leaves`` int64 in range, ``values`` finite ``>= 0``."""
+        if len(leaves) == 0:
+            return
+        # numpy leaves the winner of repeated indices in one fancy assignment unspecified: keep the
+        # last occurrence of each leaf explicitly (stable sort), which makes "last write wins" hold.
+        order = np.argsort(leaves, kind="stable")
+        sorted_leaves = leaves[order]
+        last = np.empty(len(leaves), dtype=bool)
+        last[-1] = True
+        np.not_equal(sorted_leaves[1:], sorted_leaves[:-1], out=last[:-1])
+        nodes = sorted_leaves[last]
+        nodes += self._first_leaf
+        sums = values[order[last]]  # a copy: updated in place below
+        mins = np.where(sums > 0.0, sums, np.inf)
+        tree_sum, tree_min = self._sum, self._min
+        # Node by node up to the level of 2**_TOP_DEPTH nodes, then the levels above it wholesale:
+        # two slice operations a level instead of eight gathers and scatters.
+        for _ in range(self.depth - self._top_depth):
+            tree_sum[nodes] = sums
+            tree_min[nodes] = mins
+            # Siblings are read after the whole level is written, so two updated siblings compute the
+            # same parent (addition commutes exactly) and repeated parents all get one value.
+            siblings = nodes ^ 1
+            sums += tree_sum[siblings]
+            np.minimum(mins, tree_min[siblings], out=mins)
+            nodes >>= 1
+        tree_sum[nodes] = sums
+        tree_min[nodes] = mins
+        self._recompute_levels_above(1 << self._top_depth)

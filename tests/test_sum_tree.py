@@ -1,0 +1,158 @@
+import pickle
+
+import numpy as np
+import pytest
+
+from sb3_fer.buffers.sum_tree import SumTree
+from tests.helpers import chi_square_pvalue
+
+CAPACITIES = [1, 2, 7, 8, 1000, 1024, 1025]
+
+
+def random_tree(capacity, n_filled=None, seed=0, zero_fraction=0.0):
+    """A tree whose first ``n_filled`` leaves are random (some zero), the rest empty; returns (tree, values)."""
+    rng = np.random.default_rng(seed)
+    n_filled = capacity if n_filled is None else n_filled
+    values = np.zeros(capacity)
+    values[:n_filled] = rng.exponential(size=n_filled) ** 0.6
+    values[:n_filled][rng.random(n_filled) < zero_fraction] = 0.0
+    values[n_filled - 1] = max(values[n_filled - 1], 0.5)  # the last filled leaf is non-empty
+    tree = SumTree(capacity)
+    tree.set(np.arange(capacity), values)
+    return tree, values
+
+
+@pytest.mark.parametrize("capacity", CAPACITIES)
+def test_find_agrees_with_prefix_sums(capacity):
+    tree, values = random_tree(capacity, zero_fraction=0.2, seed=capacity)
+    prefix = np.cumsum(values)
+    assert tree.total == pytest.approx(prefix[-1], rel=1e-12)
+    targets = np.random.default_rng(1).random(5000) * tree.total
+    leaves, found = tree.find(targets)
+    np.testing.assert_array_equal(found, values[leaves])
+    assert (found > 0).all()
+    # Leaf i covers [prefix[i-1], prefix[i]); the tree's sums differ from cumsum's by rounding only.
+    lower = np.concatenate([[0.0], prefix])[leaves]
+    tolerance = 1e-12 * prefix[-1]
+    assert (lower - tolerance <= targets).all() and (targets < prefix[leaves] + tolerance).all()
+
+
+@pytest.mark.parametrize("capacity", [16, 1000, 1025])
+@pytest.mark.parametrize("n_filled", [None, 601])
+def test_stratified_frequencies_are_proportional(capacity, n_filled):
+    n_filled = capacity if n_filled is None or n_filled > capacity else n_filled
+    tree, values = random_tree(capacity, n_filled, seed=3, zero_fraction=0.1)
+    np.random.seed(0)
+    leaves = np.concatenate([tree.stratified_sample(256)[0] for _ in range(600)])
+    assert leaves.min() >= 0 and leaves.max() < n_filled
+    assert (values[leaves] > 0).all()
+    assert chi_square_pvalue(leaves, values / values.sum()) > 1e-3
+
+
+@pytest.mark.parametrize("capacity", CAPACITIES)
+def test_total_mass_hit_exactly_gives_last_non_empty_leaf(capacity):
+    n_filled = max(1, (2 * capacity) // 3)
+    tree, values = random_tree(capacity, n_filled, seed=4)
+    for uniform in (np.ones(8), np.full(8, 1.0 - 1e-16)):
+        leaves, found = tree.stratified_sample(8, uniform=uniform)
+        assert leaves[-1] == n_filled - 1
+        assert leaves.max() < n_filled and (found > 0).all()
+    assert (
+        tree.find(np.array([tree.total, np.nextafter(tree.total, 0.0), 2 * tree.total]))[0].tolist()
+        == [n_filled - 1] * 3
+    )
+
+
+def test_rounding_into_an_empty_subtree_is_guarded():
+    # 0.1 + 0.2 rounds up, so a target equal to the total passes the left subtree and the fast descent
+    # would walk into the empty right half.
+    tree = SumTree(4)
+    tree.set(np.array([0, 1]), np.array([0.1, 0.2]))
+    assert tree.total == 0.1 + 0.2
+    leaves, values = tree.find(np.array([tree.total]))
+    assert leaves.tolist() == [1] and values.tolist() == [0.2]
+    # Random trees with empty tails, targets just below and at the total: never an empty leaf.
+    rng = np.random.default_rng(5)
+    for trial in range(300):
+        capacity = int(rng.integers(2, 70))
+        n_filled = int(rng.integers(1, capacity + 1))
+        tree = SumTree(capacity)
+        tree.set(np.arange(n_filled), rng.random(n_filled) * 10.0 ** rng.integers(-3, 4, n_filled) + 1e-9)
+        total = tree.total
+        targets = np.array([total, np.nextafter(total, 0.0), np.nextafter(np.nextafter(total, 0.0), 0.0)])
+        leaves, values = tree.find(targets)
+        assert leaves.max() < n_filled and (values > 0).all(), trial
+
+
+def test_updates_recompute_parents_without_drift():
+    rng = np.random.default_rng(6)
+    tree = SumTree(1000)
+    for _ in range(2000):
+        leaves = rng.integers(0, 1000, 64)
+        tree.set(leaves, rng.exponential(size=64) * 10.0 ** rng.integers(-6, 6, 64))
+    rebuilt = SumTree(1000)
+    rebuilt.build(tree.get(np.arange(1000)))
+    # Bit-identical to a tree built from scratch: nothing accumulated over the 2000 updates.
+    np.testing.assert_array_equal(tree._sum, rebuilt._sum)
+    np.testing.assert_array_equal(tree._min, rebuilt._min)
+
+
+def test_repeated_leaves_last_write_wins():
+    tree = SumTree(10)
+    tree.set(np.array([3, 3, 5, 3, 5]), np.array([1.0, 2.0, 3.0, 4.0, 0.5]))
+    sequential = SumTree(10)
+    for leaf, value in [(3, 1.0), (3, 2.0), (5, 3.0), (3, 4.0), (5, 0.5)]:
+        sequential.set(np.array([leaf]), np.array([value]))
+    assert tree.get(np.array([3, 5])).tolist() == [4.0, 0.5]
+    np.testing.assert_array_equal(tree._sum, sequential._sum)
+    assert tree.total == 4.5 and tree.min == 0.5
+
+
+def test_min_ignores_empty_leaves():
+    tree = SumTree(7)
+    assert tree.min == np.inf and tree.total == 0.0
+    tree.set(np.array([2, 6]), np.array([3.0, 0.25]))
+    assert tree.min == 0.25
+    tree.set(np.array([6]), np.array([0.0]))
+    assert tree.min == 3.0
+    tree.clear()
+    assert tree.min == np.inf and tree.total == 0.0
+
+
+def test_build_matches_set():
+    values = np.random.default_rng(7).random(37)
+    values[::5] = 0.0
+    built, written = SumTree(37), SumTree(37)
+    built.build(values)
+    written.set(np.arange(37), values)
+    np.testing.assert_array_equal(built._sum, written._sum)
+    np.testing.assert_array_equal(built._min, written._min)
+
+
+def test_bad_inputs_are_refused():
+    for capacity in (0, -3, 2.5, True):
+        with pytest.raises(ValueError, match="capacity"):
+            SumTree(capacity)
+    tree = SumTree(5)
+    with pytest.raises(ValueError, match="empty"):
+        tree.stratified_sample(4)
+    with pytest.raises(ValueError, match="leaves"):
+        tree.set(np.array([5]), np.array([1.0]))
+    with pytest.raises(ValueError, match="leaves"):
+        tree.set(np.array([-1]), np.array([1.0]))
+    for bad in (-1.0, np.nan, np.inf):
+        with pytest.raises(ValueError, match="values"):
+            tree.set(np.array([0]), np.array([bad]))
+    assert tree.total == 0.0
+    tree.set(np.array([1]), np.array([1.0]))
+    with pytest.raises(ValueError, match="prefix_sums"):
+        tree.find(np.array([np.nan]))
+
+
+def test_pickle_round_trip():
+    tree, _ = random_tree(100, seed=8)
+    restored = pickle.loads(pickle.dumps(tree))
+    np.testing.assert_array_equal(restored._sum, tree._sum)
+    np.testing.assert_array_equal(restored._min, tree._min)
+    targets = np.linspace(0, tree.total, 50, endpoint=False)
+    np.testing.assert_array_equal(restored.find(targets)[0], tree.find(targets)[0])
