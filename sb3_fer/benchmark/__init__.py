@@ -1,4 +1,7 @@
-"""Benchmark harness: ``runner`` (``sb3-fer bench``) writes ``results.csv``, ``report`` (``sb3-fer report``) reads it.
+"""Benchmark harness: ``runner`` (``sb3-fer bench``) writes ``results.csv``; ``sb3-fer report`` reads it.
+
+The report side: ``results`` reads and validates the CSV files, ``report`` computes the tables, ``plots`` draws
+the learning curves, ``markdown`` renders ``summary.md`` and ``writer`` writes everything into a folder.
 
 The report names below are imported on first use, so ``import sb3_fer.benchmark.runner`` does not pull in
 pandas, scipy or matplotlib.
@@ -9,23 +12,23 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
-_REPORT_NAMES = (
-    "RESULT_COLUMNS",
-    "Report",
-    "ReportConfig",
-    "ResultsError",
-    "build_report",
-    "load_results",
-    "plot_env_curves",
-    "plot_learning_curves",
-    "render_markdown",
-    "write_report",
-)
+_REPORT_NAMES = {
+    "RESULT_COLUMNS": "results",
+    "ResultsError": "results",
+    "load_results": "results",
+    "Report": "report",
+    "ReportConfig": "report",
+    "build_report": "report",
+    "plot_env_curves": "plots",
+    "plot_learning_curves": "plots",
+    "render_markdown": "markdown",
+    "write_report": "writer",
+}
 
-__all__ = list(_REPORT_NAMES)
+__all__ = sorted(_REPORT_NAMES)
 
 
 def __getattr__(name: str) -> Any:
     if name in _REPORT_NAMES:
-        return getattr(importlib.import_module("sb3_fer.benchmark.report"), name)
+        return getattr(importlib.import_module(f"sb3_fer.benchmark.{_REPORT_NAMES[name]}"), name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -1,9 +1,9 @@
-"""Benchmark report: learning curves, final-return and sample-efficiency tables, rliable-style aggregates.
+"""Benchmark report tables: steps reached, final return, sample efficiency and rliable-style aggregates.
 
-Input is one or more result directories of ``sb3-fer bench``, each with a ``results.csv`` (one row per
-evaluation, columns :data:`RESULT_COLUMNS`). Shards are concatenated and repeated
-``(env, algo, buffer, seed, step)`` rows dropped. A *run* is ``(env, algo, buffer, seed)``; a *method* is
-``algo/buffer``. Definitions used by every table:
+:func:`build_report` turns deduplicated evaluation rows (see :func:`sb3_fer.benchmark.results.load_results`) into
+the tables of a :class:`Report`; :mod:`sb3_fer.benchmark.plots` draws its curves,
+:mod:`sb3_fer.benchmark.markdown` renders it and :func:`sb3_fer.benchmark.writer.write_report` writes it out.
+A *run* is ``(env, algo, buffer, seed)``; a *method* is ``algo/buffer``. Definitions used by every table:
 
 * **Common step grid** of an env: the eval steps present in every run of that env. Methods are compared on
   it only, so a run that stopped early truncates the comparison for its env (the report says which run).
@@ -25,28 +25,14 @@ evaluation, columns :data:`RESULT_COLUMNS`). Shards are concatenated and repeate
 from __future__ import annotations
 
 import math
-import re
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from pathlib import Path
-from typing import TYPE_CHECKING
 
 import numpy as np
 import pandas as pd
 
 from sb3_fer.benchmark import statistics as st
-
-if TYPE_CHECKING:
-    from matplotlib.figure import Figure
-
-RESULT_COLUMNS = ("env", "algo", "buffer", "seed", "step", "return", "wall")
-RUN_KEY = ["env", "algo", "buffer", "seed"]
-ROW_KEY = [*RUN_KEY, "step"]
-_NUMERIC = ("seed", "step", "return", "wall")
-
-
-class ResultsError(ValueError):
-    """Input that cannot be analysed (missing directory or file, malformed columns or rows)."""
+from sb3_fer.benchmark.results import ROW_KEY, RUN_KEY, ResultsError
 
 
 @dataclass
@@ -116,97 +102,9 @@ class Report:
     common_steps: dict[str, np.ndarray]
 
 
-def read_results_csv(path: Path) -> tuple[pd.DataFrame, list[str]]:
-    """Read and validate one ``results.csv``; a malformed last row (a write in progress) is dropped with a note.
+def method_order(methods: Sequence[str], baseline: str) -> list[str]:
+    """Distinct methods sorted by algo, the baseline buffer first within each algo, then by buffer."""
 
-    Parameters
-    ----------
-    path : Path
-        The CSV file.
-
-    Returns
-    -------
-    tuple of (pd.DataFrame, list of str)
-        Typed rows (columns :data:`RESULT_COLUMNS`) and notes for the report.
-    """
-    try:
-        raw = pd.read_csv(path, dtype=str, keep_default_na=False, skipinitialspace=True)
-    except pd.errors.EmptyDataError:
-        raise ResultsError(f"{path} is empty (expected the header {','.join(RESULT_COLUMNS)})") from None
-    except (pd.errors.ParserError, UnicodeDecodeError) as error:
-        raise ResultsError(f"{path}: {str(error).strip().splitlines()[0]}") from None
-    columns = [str(column).strip() for column in raw.columns]
-    if sorted(columns) != sorted(RESULT_COLUMNS):
-        raise ResultsError(f"{path}: columns must be exactly {','.join(RESULT_COLUMNS)}; got {','.join(columns)}")
-    raw.columns = columns
-    text = raw[list(RESULT_COLUMNS)].apply(lambda column: column.str.strip())
-    notes = []
-    repeated_header = text.eq(list(RESULT_COLUMNS)).all(axis=1)
-    if repeated_header.any():
-        notes.append(f"{path}: skipped {int(repeated_header.sum())} repeated header line(s)")
-        text = text[~repeated_header]
-    numbers = {column: pd.to_numeric(text[column], errors="coerce") for column in _NUMERIC}
-    valid = (text[["env", "algo", "buffer"]] != "").all(axis=1)
-    for values in numbers.values():
-        valid &= np.isfinite(values.to_numpy(dtype=float))
-    for column in ("seed", "step"):
-        valid &= numbers[column].fillna(0.5) % 1 == 0
-    valid &= numbers["step"].fillna(-1) >= 0
-    invalid = np.flatnonzero(~valid.to_numpy())
-    if invalid.size == 1 and invalid[0] == len(text) - 1:
-        notes.append(f"{path}: dropped a malformed last row (still being written?): {','.join(text.iloc[-1])}")
-    elif invalid.size:
-        first = invalid[0]
-        raise ResultsError(f"{path}: malformed data row {first + 1}: {','.join(text.iloc[first])}")
-    keep = valid.to_numpy()
-    frame = pd.DataFrame({column: text.loc[keep, column] for column in ("env", "algo", "buffer")})
-    frame["seed"] = numbers["seed"][keep].astype(np.int64)
-    frame["step"] = numbers["step"][keep].astype(np.int64)
-    frame["return"] = numbers["return"][keep].astype(float)
-    frame["wall"] = numbers["wall"][keep].astype(float)
-    return frame.reset_index(drop=True), notes
-
-
-def load_results(directories: Sequence[str | Path]) -> tuple[pd.DataFrame, list[str]]:
-    """Concatenate the ``results.csv`` of every directory and drop repeated ``(env, algo, buffer, seed, step)``.
-
-    Parameters
-    ----------
-    directories : sequence of path-like
-        Result directories (shards of one benchmark or separate benchmarks).
-
-    Returns
-    -------
-    tuple of (pd.DataFrame, list of str)
-        Rows sorted by run and step, and notes (rows read per file, duplicates dropped).
-    """
-    if not directories:
-        raise ResultsError("give at least one result directory")
-    frames, notes = [], []
-    for order, directory in enumerate(map(Path, directories)):
-        if not directory.is_dir():
-            raise ResultsError(f"{directory}: {'not a directory' if directory.exists() else 'no such directory'}")
-        path = directory / "results.csv"
-        if not path.is_file():
-            raise ResultsError(f"{directory} has no results.csv")
-        frame, file_notes = read_results_csv(path)
-        notes += [f"read {len(frame)} rows from {path}", *file_notes]
-        frames.append(frame.assign(source=order))
-    results = pd.concat(frames, ignore_index=True)
-    if results.empty:
-        raise ResultsError(f"no evaluation rows in {', '.join(map(str, directories))}")
-    duplicated = results.duplicated(ROW_KEY, keep="first")
-    if duplicated.any():
-        conflicts = int((results.groupby(ROW_KEY)["return"].nunique() > 1).sum())
-        note = f"dropped {int(duplicated.sum())} repeated (env, algo, buffer, seed, step) rows"
-        if conflicts:
-            note += f"; {conflicts} of those keys had different returns, the first (earliest DIR, file order) is kept"
-        notes.append(note)
-    results = results[~duplicated].drop(columns="source").sort_values(ROW_KEY, kind="stable")
-    return results.reset_index(drop=True), notes
-
-
-def _method_order(methods: Sequence[str], baseline: str) -> list[str]:
     def key(method: str) -> tuple[str, bool, str]:
         algo, buffer = method.split("/", 1)
         return algo, buffer != baseline, buffer
@@ -257,7 +155,7 @@ def build_report(results: pd.DataFrame, config: ReportConfig | None = None, note
         unknown = sorted(set(values) - set(envs))
         if unknown:
             raise ResultsError(f"{option} given for unknown env {unknown[0]!r} (envs: {', '.join(envs)})")
-    methods = _method_order(results["method"], config.baseline)
+    methods = method_order(results["method"], config.baseline)
     boot = {"n_resamples": config.n_resamples, "confidence": config.confidence, "seed": config.seed}
 
     runs = (
@@ -400,249 +298,3 @@ def _aggregate(
                 | {"poi": poi.value, "poi_low": poi.low, "poi_high": poi.high}
             )
     return pd.DataFrame(norm_rows), pd.DataFrame(rows), aggregate_envs
-
-
-def _figure_names(envs: Sequence[str]) -> dict[str, str]:
-    names: dict[str, str] = {}
-    for env in envs:
-        stem = re.sub(r"[^A-Za-z0-9._-]+", "_", env)
-        name, index = f"curves_{stem}.png", 2
-        while name in names.values():
-            name, index = f"curves_{stem}_{index}.png", index + 1
-        names[env] = name
-    return names
-
-
-def plot_env_curves(report: Report, env: str) -> Figure:
-    """Figure of one env: seed-mean return per method with its bootstrap band.
-
-    Each method is drawn over the steps all its seeds reached; a dotted line marks the end of the common grid
-    (where the tables stop) and a dashed one the threshold. A single seed gets no band; the legend gives n.
-
-    Parameters
-    ----------
-    report : Report
-        The computed report.
-    env : str
-        Env id.
-
-    Returns
-    -------
-    matplotlib.figure.Figure
-        A figure not registered with pyplot (no backend or global state involved).
-    """
-    from matplotlib import colormaps
-    from matplotlib.figure import Figure
-
-    config, results = report.config, report.results
-    methods = _method_order(results["method"], config.baseline)
-    colors = colormaps["tab10" if len(methods) <= 10 else "tab20"].colors
-    color = {method: colors[index % len(colors)] for index, method in enumerate(methods)}
-    figure = Figure(figsize=(7.5, 4.5), layout="tight")
-    axis = figure.add_subplot()
-    env_results = results[results["env"] == env]
-    for method in (m for m in methods if m in set(env_results["method"])):
-        wide = env_results[env_results["method"] == method].pivot(index="seed", columns="step", values="return")
-        wide = wide.dropna(axis=1)
-        if wide.shape[1] == 0:
-            continue
-        mean, low, high = st.curve_band(
-            wide.to_numpy(), n_resamples=config.n_resamples, confidence=config.confidence, seed=config.seed
-        )
-        steps = wide.columns.to_numpy()
-        marker = "o" if len(steps) == 1 else None
-        axis.plot(steps, mean, color=color[method], lw=1.6, marker=marker, label=f"{method} (n={wide.shape[0]})")
-        if wide.shape[0] > 1:
-            axis.fill_between(steps, low, high, color=color[method], alpha=0.2, lw=0)
-    grid = report.common_steps.get(env, np.array([]))
-    if len(grid) and grid[-1] < env_results["step"].max():
-        axis.axvline(grid[-1], color="0.4", ls=":", lw=1, label="end of common grid")
-    threshold = report.efficiency.loc[report.efficiency["env"] == env, "threshold"] if len(report.efficiency) else []
-    if len(threshold):
-        axis.axhline(threshold.iloc[0], color="0.5", ls="--", lw=1, label="threshold")
-    axis.set(xlabel="env steps", ylabel="mean eval return", title=f"{env}: mean over seeds, {config.confidence:.0%} CI")
-    if axis.get_legend_handles_labels()[0]:
-        axis.legend(fontsize=8)
-    else:
-        axis.text(0.5, 0.5, "no eval step shared by the seeds of any method", transform=axis.transAxes, ha="center")
-    return figure
-
-
-def plot_learning_curves(report: Report, out_dir: Path) -> dict[str, Path]:
-    """Write ``curves_<env>.png`` of every env (see :func:`plot_env_curves`) into the existing ``out_dir``.
-
-    Returns
-    -------
-    dict of str to Path
-        The PNG of every env; names are ``curves_<env>.png`` with characters other than ``[A-Za-z0-9._-]``
-        replaced by ``_``.
-    """
-    paths = {}
-    for env, name in _figure_names(sorted(report.results["env"].unique())).items():
-        paths[env] = Path(out_dir) / name
-        plot_env_curves(report, env).savefig(paths[env], dpi=110)
-    return paths
-
-
-def _number(value: object, digits: int = 2) -> str:
-    if value is None or (isinstance(value, float) and math.isnan(value)):
-        return "—"
-    if isinstance(value, (int, np.integer)):
-        return str(int(value))
-    return f"{float(value):.{digits}f}"
-
-
-def _interval(low: float, high: float, digits: int = 2) -> str:
-    return "—" if math.isnan(low) else f"[{low:.{digits}f}, {high:.{digits}f}]"
-
-
-def _speed_up_text(ratio: float, relation: str) -> str:
-    if relation in ("=", ">", "<"):
-        return str(st.SpeedUp(ratio, relation))
-    return relation
-
-
-def markdown_table(rows: Sequence[dict[str, object]]) -> str:
-    """A GitHub markdown table from dicts sharing their keys (the header)."""
-    if not rows:
-        return "_(none)_\n"
-    header = list(rows[0])
-    lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
-    for row in rows:
-        lines.append("| " + " | ".join(str(row[key]).replace("|", "\\|") for key in header) + " |")
-    return "\n".join(lines) + "\n"
-
-
-def render_markdown(report: Report, figures: dict[str, Path]) -> str:
-    """The ``summary.md`` text: definitions, steps reached, curves, final, efficiency and aggregate tables."""
-    config = report.config
-    ci = f"{config.confidence:.0%} CI"
-    k, fraction = config.final_evals, config.threshold_fraction
-    runs_rows = []
-    order = {method: index for index, method in enumerate(_method_order(report.runs["method"], config.baseline))}
-    groups = report.runs.groupby(["env", "method"])
-    for (env, method), group in sorted(groups, key=lambda item: (item[0][0], order[item[0][1]])):
-        env_max = report.runs.loc[report.runs["env"] == env, "last_step"].max()
-        short = group[group["last_step"] < env_max]
-        runs_rows.append(
-            {"env": env, "method": method, "n seeds": len(group), "seeds": ", ".join(map(str, sorted(group["seed"])))}
-            | {"steps reached (min–max)": f"{group['last_step'].min()}–{group['last_step'].max()}"}
-            | {"short runs (seed: steps)": ", ".join(f"{r.seed}: {r.last_step}" for r in short.itertuples()) or "—"}
-        )
-    grid_rows = [
-        {
-            "env": r.env,
-            "common grid points": r.grid_points,
-            "grid steps": "—" if pd.isna(r.first_step) else f"{int(r.first_step)}–{int(r.last_step)}",
-        }
-        | {"max step reached": r.max_step_reached, "grid limited by": r.limited_by}
-        for r in report.grids.itertuples()
-    ]
-    final_rows = [
-        {"env": r.env, "method": r.method, "n": r.n, "final return": _number(r.mean), ci: _interval(r.low, r.high)}
-        for r in report.final.itertuples()
-    ]
-    efficiency_rows = [
-        {
-            "env": r.env,
-            "method": r.method,
-            "n": r.n,
-            "AUC (mean return)": _number(r.auc),
-            ci: _interval(r.auc_low, r.auc_high),
-        }
-        | {"threshold": f"{r.threshold:.2f} ({r.threshold_source})"}
-        | {"steps to threshold": "not reached" if pd.isna(r.steps_to_threshold) else int(r.steps_to_threshold)}
-        | {f"speed-up vs {config.baseline}": _speed_up_text(r.speed_up, r.speed_up_relation)}
-        for r in report.efficiency.itertuples()
-    ]
-    norm_rows = [
-        {"env": r.env, "low": f"{r.low:.2f}", "high": f"{r.high:.2f}", "source": r.source}
-        for r in report.normalization.itertuples()
-    ]
-    aggregate_rows = [
-        {
-            "method": r.method,
-            "envs": r.n_envs,
-            "runs": r.n_runs,
-            "IQM": _number(r.iqm, 3),
-            ci: _interval(r.iqm_low, r.iqm_high, 3),
-        }
-        | {f"P(method > {config.baseline})": _number(r.poi, 3), f"{ci} ": _interval(r.poi_low, r.poi_high, 3)}
-        for r in report.aggregate.itertuples()
-    ]
-    parts = [
-        "# Benchmark report\n",
-        "## Definitions\n",
-        "- A run is (env, algo, buffer, seed); a method is algo/buffer. Every interval is a percentile bootstrap "
-        f"over seeds ({config.n_resamples} resamples, seed {config.seed}); '—' marks n=1 (no interval).",
-        "- Methods are compared only on each env's **common step grid**: the eval steps present in every run of "
-        "that env (table below). Curves show each method over the steps all its seeds reached.",
-        f"- **Final return** of a run: mean of its returns at the last {k} steps of the common grid "
-        f"(its last {k} evaluations when the env's runs all finished); the table gives the mean over seeds.",
-        "- **AUC**: trapezoid area under a run's return curve over the common grid divided by the grid's step span, "
-        "i.e. a mean return over training; mean over seeds.",
-        f"- **Threshold** per env: given with --threshold, else best − (1 − {fraction:g})·|best|, best = highest "
-        f"seed-mean final return of the env's methods ({fraction:g} × best for positive returns). **Steps to "
-        "threshold**: first common-grid step where the seed-mean curve is ≥ the threshold. **Speed-up**: "
-        f"steps(algo/{config.baseline}) / steps(method); '>x' or '<x' is a bound when only one of them reached it.",
-        "- **Normalised score**: (final − low) / (high − low) per env, low/high = min/max of per-run final returns "
-        "over all methods of the env unless given with --normalize.",
-        "- **IQM**: 25% trimmed mean of normalised scores of all runs of all aggregated envs; **P(method > "
-        f"{config.baseline})**: Mann-Whitney U/(n·m) per env (ties count ½), averaged over envs, against the same "
-        "algo's baseline. Their intervals are stratified bootstraps (seeds resampled within each env; rliable, "
-        f"Agarwal et al. 2021). Backend: {st.statistics_backend()}.\n",
-        "## Runs and steps reached\n",
-        markdown_table(runs_rows),
-        markdown_table(grid_rows),
-        "## Learning curves\n",
-        *[f"![{env}]({path.name})\n" for env, path in figures.items()],
-        f"## Final return (mean of last {k} common-grid evals)\n",
-        markdown_table(final_rows),
-        "## Sample efficiency (common grid)\n",
-        markdown_table(efficiency_rows),
-        "## Aggregate across envs\n",
-        "Each algo's methods are aggregated over the envs that have all of them: "
-        + ("; ".join(f"{algo}: {', '.join(envs)}" for algo, envs in report.aggregate_envs.items()) or "none")
-        + ".\n",
-        markdown_table(norm_rows),
-        markdown_table(aggregate_rows),
-        "## Notes\n",
-        "\n".join(f"- {note}" for note in report.notes) + "\n" if report.notes else "_(none)_\n",
-        "Machine-readable tables: runs.csv, final_returns.csv, sample_efficiency.csv, aggregate.csv.\n",
-    ]
-    return "\n".join(parts)
-
-
-def write_report(
-    directories: Sequence[str | Path], out_dir: str | Path, config: ReportConfig | None = None
-) -> tuple[str, Report]:
-    """Load, compute, and write ``summary.md``, the PNGs and CSV tables into ``out_dir``.
-
-    Parameters
-    ----------
-    directories : sequence of path-like
-        Result directories with ``results.csv``.
-    out_dir : path-like
-        Output folder (created).
-    config : ReportConfig, optional
-        Report options.
-
-    Returns
-    -------
-    tuple of (str, Report)
-        The markdown summary and the computed report.
-    """
-    results, notes = load_results(directories)
-    report = build_report(results, config, notes)
-    out_dir = Path(out_dir)
-    if out_dir.exists() and not out_dir.is_dir():
-        raise ResultsError(f"{out_dir} exists and is not a directory")
-    out_dir.mkdir(parents=True, exist_ok=True)
-    figures = plot_learning_curves(report, out_dir)
-    report.runs.to_csv(out_dir / "runs.csv", index=False)
-    report.final.to_csv(out_dir / "final_returns.csv", index=False)
-    report.efficiency.to_csv(out_dir / "sample_efficiency.csv", index=False)
-    report.aggregate.to_csv(out_dir / "aggregate.csv", index=False)
-    markdown = render_markdown(report, figures)
-    (out_dir / "summary.md").write_text(markdown, encoding="utf-8")
-    return markdown, report

@@ -91,7 +91,7 @@ def parse_normalize(items: list[str]) -> dict[str, tuple[float, float]]:
 
 
 def run(args: argparse.Namespace) -> int:
-    from sb3_fer.benchmark.report import ReportConfig, ResultsError, write_report
+    from sb3_fer.benchmark import ReportConfig, ResultsError, write_report
 
     if args.final_evals < 1:
         raise UserError(f"--final-evals must be >= 1, got {args.final_evals}")

@@ -1,0 +1,151 @@
+"""Markdown rendering of a benchmark report: ``summary.md`` with definitions, tables, curves and notes.
+
+:func:`render_markdown` formats the tables of a :class:`~sb3_fer.benchmark.report.Report` (numbers, bootstrap
+intervals and speed-ups as text, '—' where a value or interval is missing) and links the curve PNGs;
+:func:`markdown_table` is the GitHub table writer it uses.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+import pandas as pd
+
+from sb3_fer.benchmark import statistics as st
+from sb3_fer.benchmark.report import method_order
+
+if TYPE_CHECKING:
+    from sb3_fer.benchmark.report import Report
+
+
+def _number(value: object, digits: int = 2) -> str:
+    if value is None or (isinstance(value, float) and math.isnan(value)):
+        return "—"
+    if isinstance(value, (int, np.integer)):
+        return str(int(value))
+    return f"{float(value):.{digits}f}"
+
+
+def _interval(low: float, high: float, digits: int = 2) -> str:
+    return "—" if math.isnan(low) else f"[{low:.{digits}f}, {high:.{digits}f}]"
+
+
+def _speed_up_text(ratio: float, relation: str) -> str:
+    if relation in ("=", ">", "<"):
+        return str(st.SpeedUp(ratio, relation))
+    return relation
+
+
+def markdown_table(rows: Sequence[dict[str, object]]) -> str:
+    """A GitHub markdown table from dicts sharing their keys (the header)."""
+    if not rows:
+        return "_(none)_\n"
+    header = list(rows[0])
+    lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
+    for row in rows:
+        lines.append("| " + " | ".join(str(row[key]).replace("|", "\\|") for key in header) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def render_markdown(report: Report, figures: dict[str, Path]) -> str:
+    """The ``summary.md`` text: definitions, steps reached, curves, final, efficiency and aggregate tables."""
+    config = report.config
+    ci = f"{config.confidence:.0%} CI"
+    k, fraction = config.final_evals, config.threshold_fraction
+    runs_rows = []
+    order = {method: index for index, method in enumerate(method_order(report.runs["method"], config.baseline))}
+    groups = report.runs.groupby(["env", "method"])
+    for (env, method), group in sorted(groups, key=lambda item: (item[0][0], order[item[0][1]])):
+        env_max = report.runs.loc[report.runs["env"] == env, "last_step"].max()
+        short = group[group["last_step"] < env_max]
+        runs_rows.append(
+            {"env": env, "method": method, "n seeds": len(group), "seeds": ", ".join(map(str, sorted(group["seed"])))}
+            | {"steps reached (min–max)": f"{group['last_step'].min()}–{group['last_step'].max()}"}
+            | {"short runs (seed: steps)": ", ".join(f"{r.seed}: {r.last_step}" for r in short.itertuples()) or "—"}
+        )
+    grid_rows = [
+        {
+            "env": r.env,
+            "common grid points": r.grid_points,
+            "grid steps": "—" if pd.isna(r.first_step) else f"{int(r.first_step)}–{int(r.last_step)}",
+        }
+        | {"max step reached": r.max_step_reached, "grid limited by": r.limited_by}
+        for r in report.grids.itertuples()
+    ]
+    final_rows = [
+        {"env": r.env, "method": r.method, "n": r.n, "final return": _number(r.mean), ci: _interval(r.low, r.high)}
+        for r in report.final.itertuples()
+    ]
+    efficiency_rows = [
+        {
+            "env": r.env,
+            "method": r.method,
+            "n": r.n,
+            "AUC (mean return)": _number(r.auc),
+            ci: _interval(r.auc_low, r.auc_high),
+        }
+        | {"threshold": f"{r.threshold:.2f} ({r.threshold_source})"}
+        | {"steps to threshold": "not reached" if pd.isna(r.steps_to_threshold) else int(r.steps_to_threshold)}
+        | {f"speed-up vs {config.baseline}": _speed_up_text(r.speed_up, r.speed_up_relation)}
+        for r in report.efficiency.itertuples()
+    ]
+    norm_rows = [
+        {"env": r.env, "low": f"{r.low:.2f}", "high": f"{r.high:.2f}", "source": r.source}
+        for r in report.normalization.itertuples()
+    ]
+    aggregate_rows = [
+        {
+            "method": r.method,
+            "envs": r.n_envs,
+            "runs": r.n_runs,
+            "IQM": _number(r.iqm, 3),
+            ci: _interval(r.iqm_low, r.iqm_high, 3),
+        }
+        | {f"P(method > {config.baseline})": _number(r.poi, 3), f"{ci} ": _interval(r.poi_low, r.poi_high, 3)}
+        for r in report.aggregate.itertuples()
+    ]
+    parts = [
+        "# Benchmark report\n",
+        "## Definitions\n",
+        "- A run is (env, algo, buffer, seed); a method is algo/buffer. Every interval is a percentile bootstrap "
+        f"over seeds ({config.n_resamples} resamples, seed {config.seed}); '—' marks n=1 (no interval).",
+        "- Methods are compared only on each env's **common step grid**: the eval steps present in every run of "
+        "that env (table below). Curves show each method over the steps all its seeds reached.",
+        f"- **Final return** of a run: mean of its returns at the last {k} steps of the common grid "
+        f"(its last {k} evaluations when the env's runs all finished); the table gives the mean over seeds.",
+        "- **AUC**: trapezoid area under a run's return curve over the common grid divided by the grid's step span, "
+        "i.e. a mean return over training; mean over seeds.",
+        f"- **Threshold** per env: given with --threshold, else best − (1 − {fraction:g})·|best|, best = highest "
+        f"seed-mean final return of the env's methods ({fraction:g} × best for positive returns). **Steps to "
+        "threshold**: first common-grid step where the seed-mean curve is ≥ the threshold. **Speed-up**: "
+        f"steps(algo/{config.baseline}) / steps(method); '>x' or '<x' is a bound when only one of them reached it.",
+        "- **Normalised score**: (final − low) / (high − low) per env, low/high = min/max of per-run final returns "
+        "over all methods of the env unless given with --normalize.",
+        "- **IQM**: 25% trimmed mean of normalised scores of all runs of all aggregated envs; **P(method > "
+        f"{config.baseline})**: Mann-Whitney U/(n·m) per env (ties count ½), averaged over envs, against the same "
+        "algo's baseline. Their intervals are stratified bootstraps (seeds resampled within each env; rliable, "
+        f"Agarwal et al. 2021). Backend: {st.statistics_backend()}.\n",
+        "## Runs and steps reached\n",
+        markdown_table(runs_rows),
+        markdown_table(grid_rows),
+        "## Learning curves\n",
+        *[f"![{env}]({path.name})\n" for env, path in figures.items()],
+        f"## Final return (mean of last {k} common-grid evals)\n",
+        markdown_table(final_rows),
+        "## Sample efficiency (common grid)\n",
+        markdown_table(efficiency_rows),
+        "## Aggregate across envs\n",
+        "Each algo's methods are aggregated over the envs that have all of them: "
+        + ("; ".join(f"{algo}: {', '.join(envs)}" for algo, envs in report.aggregate_envs.items()) or "none")
+        + ".\n",
+        markdown_table(norm_rows),
+        markdown_table(aggregate_rows),
+        "## Notes\n",
+        "\n".join(f"- {note}" for note in report.notes) + "\n" if report.notes else "_(none)_\n",
+        "Machine-readable tables: runs.csv, final_returns.csv, sample_efficiency.csv, aggregate.csv.\n",
+    ]
+    return "\n".join(parts)

@@ -1,0 +1,117 @@
+"""Reading and validating the ``results.csv`` files that ``sb3-fer bench`` writes.
+
+Each result directory holds a ``results.csv`` with one row per evaluation and the columns
+:data:`RESULT_COLUMNS` (defined by :mod:`sb3_fer.benchmark.runner`, the writer). :func:`read_results_csv` types
+and checks one file, dropping a malformed last row that may still be being written; :func:`load_results`
+concatenates the files of several directories (shards of one benchmark or separate benchmarks) and drops
+repeated ``(env, algo, buffer, seed, step)`` rows, keeping the first.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from sb3_fer.benchmark.runner import RESULT_COLUMNS as _WRITTEN_COLUMNS
+
+RESULT_COLUMNS = tuple(_WRITTEN_COLUMNS)
+RUN_KEY = ["env", "algo", "buffer", "seed"]
+ROW_KEY = [*RUN_KEY, "step"]
+_NUMERIC = ("seed", "step", "return", "wall")
+
+
+class ResultsError(ValueError):
+    """Input that cannot be analysed (missing directory or file, malformed columns or rows)."""
+
+
+def read_results_csv(path: Path) -> tuple[pd.DataFrame, list[str]]:
+    """Read and validate one ``results.csv``; a malformed last row (a write in progress) is dropped with a note.
+
+    Parameters
+    ----------
+    path : Path
+        The CSV file.
+
+    Returns
+    -------
+    tuple of (pd.DataFrame, list of str)
+        Typed rows (columns :data:`RESULT_COLUMNS`) and notes for the report.
+    """
+    try:
+        raw = pd.read_csv(path, dtype=str, keep_default_na=False, skipinitialspace=True)
+    except pd.errors.EmptyDataError:
+        raise ResultsError(f"{path} is empty (expected the header {','.join(RESULT_COLUMNS)})") from None
+    except (pd.errors.ParserError, UnicodeDecodeError) as error:
+        raise ResultsError(f"{path}: {str(error).strip().splitlines()[0]}") from None
+    columns = [str(column).strip() for column in raw.columns]
+    if sorted(columns) != sorted(RESULT_COLUMNS):
+        raise ResultsError(f"{path}: columns must be exactly {','.join(RESULT_COLUMNS)}; got {','.join(columns)}")
+    raw.columns = columns
+    text = raw[list(RESULT_COLUMNS)].apply(lambda column: column.str.strip())
+    notes = []
+    repeated_header = text.eq(list(RESULT_COLUMNS)).all(axis=1)
+    if repeated_header.any():
+        notes.append(f"{path}: skipped {int(repeated_header.sum())} repeated header line(s)")
+        text = text[~repeated_header]
+    numbers = {column: pd.to_numeric(text[column], errors="coerce") for column in _NUMERIC}
+    valid = (text[["env", "algo", "buffer"]] != "").all(axis=1)
+    for values in numbers.values():
+        valid &= np.isfinite(values.to_numpy(dtype=float))
+    for column in ("seed", "step"):
+        valid &= numbers[column].fillna(0.5) % 1 == 0
+    valid &= numbers["step"].fillna(-1) >= 0
+    invalid = np.flatnonzero(~valid.to_numpy())
+    if invalid.size == 1 and invalid[0] == len(text) - 1:
+        notes.append(f"{path}: dropped a malformed last row (still being written?): {','.join(text.iloc[-1])}")
+    elif invalid.size:
+        first = invalid[0]
+        raise ResultsError(f"{path}: malformed data row {first + 1}: {','.join(text.iloc[first])}")
+    keep = valid.to_numpy()
+    frame = pd.DataFrame({column: text.loc[keep, column] for column in ("env", "algo", "buffer")})
+    frame["seed"] = numbers["seed"][keep].astype(np.int64)
+    frame["step"] = numbers["step"][keep].astype(np.int64)
+    frame["return"] = numbers["return"][keep].astype(float)
+    frame["wall"] = numbers["wall"][keep].astype(float)
+    return frame.reset_index(drop=True), notes
+
+
+def load_results(directories: Sequence[str | Path]) -> tuple[pd.DataFrame, list[str]]:
+    """Concatenate the ``results.csv`` of every directory and drop repeated ``(env, algo, buffer, seed, step)``.
+
+    Parameters
+    ----------
+    directories : sequence of path-like
+        Result directories (shards of one benchmark or separate benchmarks).
+
+    Returns
+    -------
+    tuple of (pd.DataFrame, list of str)
+        Rows sorted by run and step, and notes (rows read per file, duplicates dropped).
+    """
+    if not directories:
+        raise ResultsError("give at least one result directory")
+    frames, notes = [], []
+    for order, directory in enumerate(map(Path, directories)):
+        if not directory.is_dir():
+            raise ResultsError(f"{directory}: {'not a directory' if directory.exists() else 'no such directory'}")
+        path = directory / "results.csv"
+        if not path.is_file():
+            raise ResultsError(f"{directory} has no results.csv")
+        frame, file_notes = read_results_csv(path)
+        notes += [f"read {len(frame)} rows from {path}", *file_notes]
+        frames.append(frame.assign(source=order))
+    results = pd.concat(frames, ignore_index=True)
+    if results.empty:
+        raise ResultsError(f"no evaluation rows in {', '.join(map(str, directories))}")
+    duplicated = results.duplicated(ROW_KEY, keep="first")
+    if duplicated.any():
+        conflicts = int((results.groupby(ROW_KEY)["return"].nunique() > 1).sum())
+        note = f"dropped {int(duplicated.sum())} repeated (env, algo, buffer, seed, step) rows"
+        if conflicts:
+            note += f"; {conflicts} of those keys had different returns, the first (earliest DIR, file order) is kept"
+        notes.append(note)
+    results = results[~duplicated].drop(columns="source").sort_values(ROW_KEY, kind="stable")
+    return results.reset_index(drop=True), notes

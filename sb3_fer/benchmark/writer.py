@@ -1,0 +1,52 @@
+"""Writing a benchmark report to disk: ``summary.md``, ``curves_<env>.png`` and the CSV tables.
+
+:func:`write_report` chains the steps of ``sb3-fer report``: load and deduplicate the ``results.csv`` files
+(:mod:`sb3_fer.benchmark.results`), compute the tables (:mod:`sb3_fer.benchmark.report`), draw the curves
+(:mod:`sb3_fer.benchmark.plots`), render the markdown (:mod:`sb3_fer.benchmark.markdown`) and write them all
+into one output folder.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+
+from sb3_fer.benchmark.markdown import render_markdown
+from sb3_fer.benchmark.plots import plot_learning_curves
+from sb3_fer.benchmark.report import Report, ReportConfig, build_report
+from sb3_fer.benchmark.results import ResultsError, load_results
+
+
+def write_report(
+    directories: Sequence[str | Path], out_dir: str | Path, config: ReportConfig | None = None
+) -> tuple[str, Report]:
+    """Load, compute, and write ``summary.md``, the PNGs and CSV tables into ``out_dir``.
+
+    Parameters
+    ----------
+    directories : sequence of path-like
+        Result directories with ``results.csv``.
+    out_dir : path-like
+        Output folder (created).
+    config : ReportConfig, optional
+        Report options.
+
+    Returns
+    -------
+    tuple of (str, Report)
+        The markdown summary and the computed report.
+    """
+    results, notes = load_results(directories)
+    report = build_report(results, config, notes)
+    out_dir = Path(out_dir)
+    if out_dir.exists() and not out_dir.is_dir():
+        raise ResultsError(f"{out_dir} exists and is not a directory")
+    out_dir.mkdir(parents=True, exist_ok=True)
+    figures = plot_learning_curves(report, out_dir)
+    report.runs.to_csv(out_dir / "runs.csv", index=False)
+    report.final.to_csv(out_dir / "final_returns.csv", index=False)
+    report.efficiency.to_csv(out_dir / "sample_efficiency.csv", index=False)
+    report.aggregate.to_csv(out_dir / "aggregate.csv", index=False)
+    markdown = render_markdown(report, figures)
+    (out_dir / "summary.md").write_text(markdown, encoding="utf-8")
+    return markdown, report
