@@ -15,9 +15,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from sb3_fer.benchmark.runner import RESULT_COLUMNS as _WRITTEN_COLUMNS
+from sb3_fer.benchmark.runner import RESULT_COLUMNS
 
-RESULT_COLUMNS = tuple(_WRITTEN_COLUMNS)
 RUN_KEY = ["env", "algo", "buffer", "seed"]
 ROW_KEY = [*RUN_KEY, "step"]
 _NUMERIC = ("seed", "step", "return", "wall")

@@ -23,7 +23,7 @@ from dataclasses import asdict, dataclass
 from multiprocessing import get_context
 from pathlib import Path
 
-RESULT_COLUMNS = ["env", "algo", "buffer", "seed", "step", "return", "wall"]
+RESULT_COLUMNS = ("env", "algo", "buffer", "seed", "step", "return", "wall")
 
 
 @dataclass(frozen=True)
