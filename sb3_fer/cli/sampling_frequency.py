@@ -20,6 +20,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         "--beta1", type=float, nargs="+", default=[1.0, 0.5, 1 / 3, 0.2, 0.1], help="FER beta1 values to compare"
     )
     parser.add_argument("--samplers", nargs="+", default=[], help="extra samplers by name (e.g. ere cer)")
+    parser.add_argument("--bins", type=int, default=100, help="bins of rows averaged in the plot")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("-o", "--output", type=Path, default=Path("sampling_frequency.png"), help="PNG path")
     parser.set_defaults(func=run)
@@ -43,6 +44,8 @@ def run(args: argparse.Namespace) -> int:
 
     if args.n_rows < 10:
         raise UserError(f"--n-rows must be >= 10, got {args.n_rows}")
+    if args.bins < 1:
+        raise UserError(f"--bins must be >= 1, got {args.bins}")
     if args.batch_size < 1:
         raise UserError(f"--batch-size must be >= 1, got {args.batch_size}")
     for beta1 in args.beta1:
@@ -59,16 +62,24 @@ def run(args: argparse.Namespace) -> int:
         samplers[name] = AGE_SAMPLERS[name](n_insertions=args.n_rows) if name == "ere" else AGE_SAMPLERS[name]()
 
     figure, axis = plt.subplots(figsize=(8, 4.5))
-    rows = np.arange(args.n_rows)
+    # Per-row counts are Poisson-noisy: plot the mean draws per row over equal-width bins of rows.
+    n_bins = min(args.bins, args.n_rows)
+    edges = np.linspace(0, args.n_rows, n_bins + 1).astype(int)
+    centres = (edges[:-1] + edges[1:]) / 2
+
+    def binned(values: np.ndarray) -> np.ndarray:
+        return np.add.reduceat(values, edges[:-1]) / np.diff(edges)
+
     print(f"N={args.n_rows}, batch={args.batch_size}, seed={args.seed}")
     print(f"{'sampler':<22}{'oldest/newest':>15}{'oldest/middle':>15}")
     for label, sampler in samplers.items():
         counts = simulate_draw_counts(sampler, args.n_rows, args.batch_size, seed=args.seed)
         ratios = imbalance(counts)
         print(f"{label:<22}{ratios['oldest/newest']:>15.2f}{ratios['oldest/middle']:>15.2f}")
-        axis.plot(rows, counts, lw=0.6, alpha=0.8, label=label)
-    axis.plot(rows, uniform_expected_counts(args.n_rows, args.batch_size), "k--", lw=1, label="eq. 13 (uniform)")
-    axis.set(xlabel="buffer index (0 = oldest)", ylabel="overall draws", yscale="log")
+        axis.plot(centres, binned(counts), lw=1.2, label=label)
+    expected = binned(uniform_expected_counts(args.n_rows, args.batch_size))
+    axis.plot(centres, expected, "k--", lw=1, label="eq. 13 (uniform, exact)")
+    axis.set(xlabel="buffer index (0 = oldest)", ylabel=f"mean overall draws per row ({n_bins} bins)")
     axis.set_title(f"Overall sampling frequency, N={args.n_rows}, b={args.batch_size}")
     axis.legend(fontsize=8)
     figure.tight_layout()
