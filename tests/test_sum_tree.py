@@ -7,9 +7,10 @@ from sb3_fer.buffers.sum_tree import SumTree
 from tests.helpers import chi_square_pvalue
 
 CAPACITIES = [1, 2, 7, 8, 1000, 1024, 1025]
+ROOT_WIDTHS = [1, 4, 1024]  # a plain binary tree, a narrow and the default wide root
 
 
-def random_tree(capacity, n_filled=None, seed=0, zero_fraction=0.0):
+def random_tree(capacity, n_filled=None, seed=0, zero_fraction=0.0, root_width=1024):
     """A tree whose first ``n_filled`` leaves are random (some zero), the rest empty; returns (tree, values)."""
     rng = np.random.default_rng(seed)
     n_filled = capacity if n_filled is None else n_filled
@@ -17,14 +18,15 @@ def random_tree(capacity, n_filled=None, seed=0, zero_fraction=0.0):
     values[:n_filled] = rng.exponential(size=n_filled) ** 0.6
     values[:n_filled][rng.random(n_filled) < zero_fraction] = 0.0
     values[n_filled - 1] = max(values[n_filled - 1], 0.5)  # the last filled leaf is non-empty
-    tree = SumTree(capacity)
+    tree = SumTree(capacity, root_width=root_width)
     tree.set(np.arange(capacity), values)
     return tree, values
 
 
+@pytest.mark.parametrize("root_width", ROOT_WIDTHS)
 @pytest.mark.parametrize("capacity", CAPACITIES)
-def test_find_agrees_with_prefix_sums(capacity):
-    tree, values = random_tree(capacity, zero_fraction=0.2, seed=capacity)
+def test_find_agrees_with_prefix_sums(capacity, root_width):
+    tree, values = random_tree(capacity, zero_fraction=0.2, seed=capacity, root_width=root_width)
     prefix = np.cumsum(values)
     assert tree.total == pytest.approx(prefix[-1], rel=1e-12)
     targets = np.random.default_rng(1).random(5000) * tree.total
@@ -37,11 +39,12 @@ def test_find_agrees_with_prefix_sums(capacity):
     assert (lower - tolerance <= targets).all() and (targets < prefix[leaves] + tolerance).all()
 
 
+@pytest.mark.parametrize("root_width", ROOT_WIDTHS)
 @pytest.mark.parametrize("capacity", [16, 1000, 1025])
 @pytest.mark.parametrize("n_filled", [None, 601])
-def test_stratified_frequencies_are_proportional(capacity, n_filled):
+def test_stratified_frequencies_are_proportional(capacity, n_filled, root_width):
     n_filled = capacity if n_filled is None or n_filled > capacity else n_filled
-    tree, values = random_tree(capacity, n_filled, seed=3, zero_fraction=0.1)
+    tree, values = random_tree(capacity, n_filled, seed=3, zero_fraction=0.1, root_width=root_width)
     np.random.seed(0)
     leaves = np.concatenate([tree.stratified_sample(256)[0] for _ in range(600)])
     assert leaves.min() >= 0 and leaves.max() < n_filled
@@ -49,10 +52,11 @@ def test_stratified_frequencies_are_proportional(capacity, n_filled):
     assert chi_square_pvalue(leaves, values / values.sum()) > 1e-3
 
 
+@pytest.mark.parametrize("root_width", ROOT_WIDTHS)
 @pytest.mark.parametrize("capacity", CAPACITIES)
-def test_total_mass_hit_exactly_gives_last_non_empty_leaf(capacity):
+def test_total_mass_hit_exactly_gives_last_non_empty_leaf(capacity, root_width):
     n_filled = max(1, (2 * capacity) // 3)
-    tree, values = random_tree(capacity, n_filled, seed=4)
+    tree, values = random_tree(capacity, n_filled, seed=4, root_width=root_width)
     for uniform in (np.ones(8), np.full(8, 1.0 - 1e-16)):
         leaves, found = tree.stratified_sample(8, uniform=uniform)
         assert leaves[-1] == n_filled - 1
@@ -63,10 +67,11 @@ def test_total_mass_hit_exactly_gives_last_non_empty_leaf(capacity):
     )
 
 
-def test_rounding_into_an_empty_subtree_is_guarded():
+@pytest.mark.parametrize("root_width", ROOT_WIDTHS)
+def test_rounding_into_an_empty_subtree_is_guarded(root_width):
     # 0.1 + 0.2 rounds up, so a target equal to the total passes the left subtree and the fast descent
-    # would walk into the empty right half.
-    tree = SumTree(4)
+    # (root_width=1) would walk into the empty right half.
+    tree = SumTree(4, root_width=root_width)
     tree.set(np.array([0, 1]), np.array([0.1, 0.2]))
     assert tree.total == 0.1 + 0.2
     leaves, values = tree.find(np.array([tree.total]))
@@ -76,7 +81,7 @@ def test_rounding_into_an_empty_subtree_is_guarded():
     for trial in range(300):
         capacity = int(rng.integers(2, 70))
         n_filled = int(rng.integers(1, capacity + 1))
-        tree = SumTree(capacity)
+        tree = SumTree(capacity, root_width=root_width)
         tree.set(np.arange(n_filled), rng.random(n_filled) * 10.0 ** rng.integers(-3, 4, n_filled) + 1e-9)
         total = tree.total
         targets = np.array([total, np.nextafter(total, 0.0), np.nextafter(np.nextafter(total, 0.0), 0.0)])
@@ -84,23 +89,25 @@ def test_rounding_into_an_empty_subtree_is_guarded():
         assert leaves.max() < n_filled and (values > 0).all(), trial
 
 
-def test_updates_recompute_parents_without_drift():
+@pytest.mark.parametrize("root_width", ROOT_WIDTHS)
+def test_updates_recompute_parents_without_drift(root_width):
     rng = np.random.default_rng(6)
-    tree = SumTree(1000)
+    tree = SumTree(1000, root_width=root_width)
     for _ in range(2000):
         leaves = rng.integers(0, 1000, 64)
         tree.set(leaves, rng.exponential(size=64) * 10.0 ** rng.integers(-6, 6, 64))
-    rebuilt = SumTree(1000)
+    rebuilt = SumTree(1000, root_width=root_width)
     rebuilt.build(tree.get(np.arange(1000)))
     # Bit-identical to a tree built from scratch: nothing accumulated over the 2000 updates.
     np.testing.assert_array_equal(tree._sum, rebuilt._sum)
     np.testing.assert_array_equal(tree._min, rebuilt._min)
 
 
-def test_repeated_leaves_last_write_wins():
-    tree = SumTree(10)
+@pytest.mark.parametrize("root_width", ROOT_WIDTHS)
+def test_repeated_leaves_last_write_wins(root_width):
+    tree = SumTree(10, root_width=root_width)
     tree.set(np.array([3, 3, 5, 3, 5]), np.array([1.0, 2.0, 3.0, 4.0, 0.5]))
-    sequential = SumTree(10)
+    sequential = SumTree(10, root_width=root_width)
     for leaf, value in [(3, 1.0), (3, 2.0), (5, 3.0), (3, 4.0), (5, 0.5)]:
         sequential.set(np.array([leaf]), np.array([value]))
     assert tree.get(np.array([3, 5])).tolist() == [4.0, 0.5]
@@ -108,8 +115,9 @@ def test_repeated_leaves_last_write_wins():
     assert tree.total == 4.5 and tree.min == 0.5
 
 
-def test_min_ignores_empty_leaves():
-    tree = SumTree(7)
+@pytest.mark.parametrize("root_width", ROOT_WIDTHS)
+def test_min_ignores_empty_leaves(root_width):
+    tree = SumTree(7, root_width=root_width)
     assert tree.min == np.inf and tree.total == 0.0
     tree.set(np.array([2, 6]), np.array([3.0, 0.25]))
     assert tree.min == 0.25
@@ -119,10 +127,11 @@ def test_min_ignores_empty_leaves():
     assert tree.min == np.inf and tree.total == 0.0
 
 
-def test_build_matches_set():
+@pytest.mark.parametrize("root_width", ROOT_WIDTHS)
+def test_build_matches_set(root_width):
     values = np.random.default_rng(7).random(37)
     values[::5] = 0.0
-    built, written = SumTree(37), SumTree(37)
+    built, written = SumTree(37, root_width=root_width), SumTree(37, root_width=root_width)
     built.build(values)
     written.set(np.arange(37), values)
     np.testing.assert_array_equal(built._sum, written._sum)
@@ -133,6 +142,9 @@ def test_bad_inputs_are_refused():
     for capacity in (0, -3, 2.5, True):
         with pytest.raises(ValueError, match="capacity"):
             SumTree(capacity)
+    for root_width in (0, 3, 6):
+        with pytest.raises(ValueError, match="root_width"):
+            SumTree(10, root_width=root_width)
     tree = SumTree(5)
     with pytest.raises(ValueError, match="empty"):
         tree.stratified_sample(4)

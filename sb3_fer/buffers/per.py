@@ -217,11 +217,6 @@ class PERReplayBuffer(ReplayBuffer):
             valid transitions, which is ``(p_i / p_min) ** -beta``.
         """
         check_not_empty(self)
-        if not self.tree.total > 0.0:
-            raise ValueError(
-                "PERReplayBuffer holds transitions but no priorities: call reset_priorities() after writing "
-                "the storage arrays without add()"
-            )
         self._n_sample_calls += 1
         if not self._priorities_updated and not self._warned and self._n_sample_calls >= self.warn_after_samples:
             self._warned = True
@@ -232,7 +227,15 @@ class PERReplayBuffer(ReplayBuffer):
                 UserWarning,
                 stacklevel=2,
             )
-        leaves, priorities = self.tree.stratified_sample(batch_size)
+        try:
+            leaves, priorities = self.tree.stratified_sample(batch_size)
+        except ValueError as error:
+            if self.tree.total > 0.0:
+                raise
+            raise ValueError(
+                "PERReplayBuffer holds transitions but no priorities: call reset_priorities() after writing "
+                "the storage arrays without add()"
+            ) from error
         # The N and the total mass cancel in the normalised weight (p_i / p_min) ** -beta.
         priorities /= self.tree.min
         weights = np.power(priorities, -self._beta, out=priorities).astype(np.float32).reshape(-1, 1)
@@ -265,8 +268,12 @@ class PERReplayBuffer(ReplayBuffer):
             self._normalize_reward(self.rewards.reshape(-1).take(leaves).reshape(-1, 1), env),
             weights,
         )
-        # Every array above is a fresh gather, so the tensors need not copy it again.
-        tensors = [self.to_torch(array, copy=False) for array in data]
+        # Every array above is a fresh gather, so the tensors need not copy it again; on the CPU,
+        # from_numpy is the cheapest such view.
+        if self.device.type == "cpu":
+            tensors = [th.from_numpy(array) for array in data]
+        else:
+            tensors = [self.to_torch(array, copy=False) for array in data]
         return PrioritizedReplayBufferSamples(*tensors[:5], discounts=None, weights=tensors[5], indices=indices)
 
     def update_priorities(self, indices: np.ndarray | th.Tensor, td_errors: np.ndarray | th.Tensor) -> None:
@@ -289,7 +296,7 @@ class PERReplayBuffer(ReplayBuffer):
             raise ValueError(f"td_errors has {td.size} elements but indices has {ids.size}")
         if not np.isfinite(td).all():
             raise ValueError(f"td_errors must be finite; got {np.count_nonzero(~np.isfinite(td))} NaN or inf values")
-        if ids.size and (not np.issubdtype(ids.dtype, np.integer) or ids.min() < 0):
+        if ids.size and (ids.dtype.kind not in "iu" or ids.min() < 0):
             raise ValueError("indices must be the non-negative integer ids returned by sample()")
         priorities = np.abs(td)
         priorities += self.eps

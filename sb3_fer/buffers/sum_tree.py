@@ -5,20 +5,27 @@ once, one tree level per step, so the Python loop runs over the ``log2(capacity)
 
 Layout
 ------
-Both trees are complete binary trees stored in heap order in one float64 array each, of length
-``2 * P`` where ``P`` is the smallest power of two ``>= capacity``: the root is at index 1, the
-children of node ``i`` at ``2 i`` and ``2 i + 1``, leaf ``j`` at ``P + j``; index 0 is unused. Leaves
-``capacity <= j < P`` are padding. Any capacity works, at the cost of at most twice the memory.
+Both trees are binary trees stored in heap order in one float64 array each, of length ``2 * P`` where
+``P`` is the smallest power of two ``>= capacity``: the children of node ``i`` are ``2 i`` and
+``2 i + 1``, leaf ``j`` is node ``P + j``. Leaves ``capacity <= j < P`` are padding. Any capacity
+works, at the cost of at most twice the memory.
+
+The root is wide: instead of the top ``log2(R)`` levels of a binary tree it has ``R = root_width``
+children, nodes ``R .. 2 R - 1``, and is not stored. A query finds its child with one ``searchsorted``
+in their cumulative sums (``R + 1`` values, computed per query), which replaces ``log2(R)`` levels of
+descent; an update stops at the children, which saves as many levels of propagation. ``root_width=1``
+is the plain binary tree. Nodes above the children (heap indices ``1 .. R - 1``) are unused.
 
 Invariants
 ----------
 - Every leaf of the sum tree is finite and ``>= 0``. A leaf of value 0 is *empty*: it is never
   returned by a query and does not count in the minimum. Padding leaves are always empty.
-- Every internal node of the sum tree is exactly ``fl(left + right)`` of its children. Updates
-  recompute parents from children (never by propagating a delta), so float drift cannot accumulate
-  however many updates are made.
+- Every stored internal node of the sum tree is exactly ``fl(left + right)`` of its children. Updates
+  recompute parents from children (never by propagating a delta), and the root's cumulative sums
+  are recomputed from its children per query, so float drift cannot accumulate.
 - The min tree has the same layout; its leaf is the sum tree's leaf if that is ``> 0`` and ``+inf``
-  otherwise, its internal nodes are ``minimum(left, right)``. Its root is the smallest non-empty leaf.
+  otherwise, its internal nodes are ``minimum(left, right)``; the minimum of its root's children is the
+  smallest non-empty leaf.
 - A query never returns an empty leaf, hence never a padding leaf, a leaf beyond ``capacity`` nor one
   that was never written, even when float rounding makes the query value reach the total mass.
 """
@@ -26,10 +33,6 @@ Invariants
 from __future__ import annotations
 
 import numpy as np
-
-# Updates recompute the top _TOP_DEPTH levels (up to 2**_TOP_DEPTH nodes) with whole-level slice
-# operations instead of node by node: cheaper once a batch touches a large part of those levels.
-_TOP_DEPTH = 10
 
 
 class SumTree:
@@ -39,28 +42,37 @@ class SumTree:
     ----------
     capacity : int
         Number of leaves (``>= 1``), any integer.
+    root_width : int
+        Number of children of the root, a power of two (capped at ``P``). The default, 1024, costs
+        one cumulative sum of 1024 values per query; 1 gives a plain binary tree.
     """
 
-    def __init__(self, capacity: int) -> None:
+    def __init__(self, capacity: int, root_width: int = 1024) -> None:
         if isinstance(capacity, bool) or int(capacity) != capacity or capacity < 1:
             raise ValueError(f"capacity must be a positive integer, got {capacity!r}")
+        if isinstance(root_width, bool) or int(root_width) != root_width or root_width < 1:
+            raise ValueError(f"root_width must be a power of two, got {root_width!r}")
+        if int(root_width) & (int(root_width) - 1):
+            raise ValueError(f"root_width must be a power of two, got {root_width!r}")
         self.capacity = int(capacity)
-        self.depth = (self.capacity - 1).bit_length()  # number of levels below the root
-        self._first_leaf = 1 << self.depth  # P
+        levels = (self.capacity - 1).bit_length()
+        self._first_leaf = 1 << levels  # P
+        self._root_width = min(int(root_width), self._first_leaf)  # R
+        self.depth = levels - (self._root_width.bit_length() - 1)  # binary levels below the root's children
         self._sum = np.zeros(2 * self._first_leaf, dtype=np.float64)
         self._min = np.full(2 * self._first_leaf, np.inf, dtype=np.float64)
-        self._top_depth = min(self.depth, _TOP_DEPTH)
         self._offsets: dict[int, np.ndarray] = {}
 
     @property
     def total(self) -> float:
         """Sum of all leaves."""
-        return float(self._sum[1])
+        return float(self._root_prefix_sums()[-1])
 
     @property
     def min(self) -> float:
         """Smallest non-empty leaf; ``inf`` when every leaf is empty."""
-        return float(self._min[1])
+        width = self._root_width
+        return float(self._min[width : 2 * width].min())
 
     def clear(self) -> None:
         """Empty every leaf."""
@@ -106,13 +118,9 @@ class SumTree:
         first = self._first_leaf
         self._sum[first : first + self.capacity] = values
         self._min[first : first + self.capacity] = np.where(values > 0, values, np.inf)
-        self._recompute_levels_above(first)
-
-    def _recompute_levels_above(self, width: int) -> None:
-        """Recompute, level by level, every node above the level of ``width`` nodes (a power of two)."""
         for tree, combine in ((self._sum, np.add), (self._min, np.minimum)):
-            level = width
-            while level > 1:
+            level = first
+            while level > self._root_width:
                 children = tree[level : 2 * level].reshape(-1, 2)
                 level //= 2
                 # fl(a + b) == fl(b + a): bit-identical to the parents _write computes child-first.
@@ -137,8 +145,9 @@ class SumTree:
         targets = np.array(prefix_sums, dtype=np.float64).reshape(-1)
         if not np.isfinite(targets).all() or (targets < 0).any():
             raise ValueError("prefix_sums must be finite and >= 0")
-        self._check_not_empty()
-        return self._find(targets)
+        root_prefix = self._root_prefix_sums()
+        self._check_not_empty(root_prefix[-1])
+        return self._find(targets, root_prefix)
 
     def stratified_sample(self, batch_size: int, uniform: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Draw ``batch_size`` leaves with probability proportional to their value, one per segment.
@@ -161,17 +170,26 @@ class SumTree:
         values : np.ndarray
             Shape ``(batch_size,)``, float64, the values of ``leaves`` (all ``> 0``).
         """
-        total = self._check_not_empty()
+        root_prefix = self._root_prefix_sums()
+        total = self._check_not_empty(root_prefix[-1])
         targets = np.random.random(batch_size) if uniform is None else np.array(uniform, dtype=np.float64)
         offsets = self._offsets.get(batch_size)
         if offsets is None:
             offsets = self._offsets[batch_size] = np.arange(batch_size, dtype=np.float64)
         targets += offsets
         targets *= total / batch_size
-        return self._find(targets)
+        return self._find(targets, root_prefix)
 
-    def _check_not_empty(self) -> float:
-        total = self._sum[1]
+    def _root_prefix_sums(self) -> np.ndarray:
+        """``[0, c_0, c_0 + c_1, ...]`` over the root's children ``c``: shape ``(R + 1,)``, last entry the total."""
+        width = self._root_width
+        prefix = np.empty(width + 1, dtype=np.float64)
+        prefix[0] = 0.0
+        np.cumsum(self._sum[width : 2 * width], out=prefix[1:])
+        return prefix
+
+    @staticmethod
+    def _check_not_empty(total: float) -> float:
         if not total > 0.0:
             raise ValueError("the sum tree is empty: every leaf is 0")
         if not np.isfinite(total):
@@ -186,29 +204,38 @@ class SumTree:
             raise ValueError(f"leaves must be integers in [0, {self.capacity})")
         return leaves.astype(np.int64, copy=False)
 
-    def _find(self, targets: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def _find(self, targets: np.ndarray, root_prefix: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Leaves and values for ``targets`` (consumed); ``root_prefix`` from ``_root_prefix_sums``."""
+        cumulative = root_prefix[1:]
+        # Child j of the root takes [cumulative[j-1], cumulative[j]): it is never empty, since its
+        # cumulative sum rises. Targets at or past the total go to the last non-empty child instead
+        # of past the end.
+        children = np.searchsorted(cumulative, targets, side="right")
+        np.minimum(children, np.searchsorted(cumulative, cumulative[-1], side="left"), out=children)
+        targets -= root_prefix.take(children)
+        children += self._root_width
         # Fast descent first; a query that float rounding walked into an empty subtree (its target at
         # or past the mass of a node) lands on an empty leaf and is redone with the guarded descent.
-        nodes = self._descend(targets.copy(), guarded=False)
+        nodes = self._descend(children, targets.copy(), guarded=False)
         values = self._sum.take(nodes)
         empty = values == 0.0
         if empty.any():
-            nodes[empty] = self._descend(targets[empty], guarded=True)
+            nodes[empty] = self._descend(children[empty], targets[empty], guarded=True)
             values[empty] = self._sum.take(nodes[empty])
         nodes -= self._first_leaf
         return nodes, values
 
-    def _descend(self, targets: np.ndarray, guarded: bool) -> np.ndarray:
-        """Node index of the leaf each target falls in; ``targets`` is consumed (overwritten).
+    def _descend(self, start: np.ndarray, targets: np.ndarray, guarded: bool) -> np.ndarray:
+        """Node index of the leaf each target falls in below node ``start``; ``targets`` is consumed.
 
         Unguarded, a target goes right when it is at least the left child's mass. Guarded, it goes
-        right only if the right child is non-empty too. The root is non-empty and a target never
+        right only if the right child is non-empty too. The start node is non-empty and a target never
         enters an empty node (it goes left only when ``target < left`` or the right one is empty), so
         the guarded descent always ends on a non-empty leaf.
         """
         tree = self._sum
         # `nodes` holds the left child of the current node, doubled at the end of each level.
-        nodes = np.full(len(targets), 2, dtype=np.int64)
+        nodes = start + start
         for _ in range(self.depth):
             left = tree.take(nodes)
             go_right = targets >= left
@@ -237,9 +264,7 @@ class SumTree:
         sums = values[order[last]]  # a copy: updated in place below
         mins = np.where(sums > 0.0, sums, np.inf)
         tree_sum, tree_min = self._sum, self._min
-        # Node by node up to the level of 2**_TOP_DEPTH nodes, then the levels above it wholesale:
-        # two slice operations a level instead of eight gathers and scatters.
-        for _ in range(self.depth - self._top_depth):
+        for _ in range(self.depth):
             tree_sum[nodes] = sums
             tree_min[nodes] = mins
             # Siblings are read after the whole level is written, so two updated siblings compute the
@@ -250,4 +275,3 @@ class SumTree:
             nodes >>= 1
         tree_sum[nodes] = sums
         tree_min[nodes] = mins
-        self._recompute_levels_above(1 << self._top_depth)
