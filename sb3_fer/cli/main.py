@@ -15,6 +15,8 @@ SUBCOMMANDS = [
     "sb3_fer.cli.sampling_frequency",
     "sb3_fer.cli.bench",
     "sb3_fer.cli.report",
+    "sb3_fer.cli.train",
+    "sb3_fer.cli.tune",
 ]
 
 

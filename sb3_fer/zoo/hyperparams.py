@@ -10,6 +10,7 @@ from __future__ import annotations
 import copy
 import dataclasses
 import importlib
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -23,6 +24,7 @@ _RUN_KEYS = {"n_timesteps", "policy", "n_envs", "normalize", "noise_type", "nois
 _UNSUPPORTED_KEYS = {"env_wrapper", "frame_stack", "callback", "vec_env_wrapper", "normalize_kwargs"}
 # SAC-FER's own constructor arguments: not understood by stock SB3 (hence by rl_zoo3).
 SB3_FER_ONLY_KEYS = {"kl_coef", "d_kl_max"}
+_FLOAT = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)[eE][-+]?\d+")
 
 
 def _evaluate(value: Any, key: str) -> Any:
@@ -87,9 +89,15 @@ def parse_override(text: str) -> tuple[str, Any]:
     if not sep or not key:
         raise ValueError(f"-params entries must look like key:value, got {text!r}")
     try:
-        return key, yaml.safe_load(value)
+        parsed = yaml.safe_load(value)
     except yaml.YAMLError:
         raise ValueError(f"-params {text!r}: value is not valid YAML") from None
+    # YAML 1.1 reads 1e-3 (no dot) as a string; a command line user means the number, and by
+    # buffer_size:1e6 an int.
+    if isinstance(parsed, str) and _FLOAT.fullmatch(parsed.strip()):
+        parsed = float(parsed)
+        parsed = int(parsed) if parsed.is_integer() else parsed
+    return key, parsed
 
 
 @dataclass

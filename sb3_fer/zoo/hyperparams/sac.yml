@@ -4,6 +4,7 @@
 # (uniform, fer, per, ere, cer); its `replay_buffer_kwargs` apply only to that buffer.
 # `kl_coef` and `d_kl_max` are sb3_fer.SAC's eq. 18 parameters (FER buffer only).
 # For rl_zoo3 itself use the Python modules: `-conf sb3_fer.zoo.sac` (same content, real classes).
+# rl_zoo3 builds stock SB3 SAC, so that module drops kl_coef and d_kl_max: FER sampling, no KL term.
 
 Pendulum-v1:
   n_timesteps: 20000

@@ -1,0 +1,79 @@
+"""Hyperparameter files: every entry builds a model; the rl_zoo3 modules are the same content with real objects."""
+
+import importlib
+
+import pytest
+import stable_baselines3
+from stable_baselines3.common.buffers import ReplayBuffer
+
+from sb3_fer.algorithms import ALGOS
+from sb3_fer.buffers import get_buffer_class
+from sb3_fer.zoo import SB3_FER_ONLY_KEYS, load_entries, load_hyperparams, parse_hyperparams, parse_override
+from sb3_fer.zoo.builder import build_model, make_env
+
+PAPER_ENVS = {"Pendulum-v1", "Hopper-v5", "Walker2d-v5", "HalfCheetah-v5", "Ant-v5", "Humanoid-v5", "racetrack-v1"}
+ENTRIES = [(algo, env_id) for algo in sorted(ALGOS) for env_id in load_entries(algo)]
+# What rl_zoo3 consumes itself rather than passing to the algorithm's constructor.
+ZOO_RUN_KEYS = {"n_timesteps", "policy", "n_envs", "normalize", "noise_type", "noise_std"}
+
+
+@pytest.mark.parametrize("algo", sorted(ALGOS))
+def test_each_file_has_the_paper_envs(algo):
+    assert PAPER_ENVS <= set(load_entries(algo))
+
+
+@pytest.mark.parametrize(("algo", "env_id"), ENTRIES)
+def test_every_entry_builds_a_model(algo, env_id):
+    config = parse_hyperparams(load_hyperparams(algo, env_id), {"buffer_size": 1000})  # no 1e6-row buffers
+    env = make_env(env_id, config.n_envs, seed=0, normalize=config.normalize)
+    try:
+        model = build_model(algo, env, config, seed=0, device="cpu")
+        assert isinstance(model, ALGOS[algo])
+        assert type(model.replay_buffer) is get_buffer_class(config.buffer)
+        assert model.replay_buffer.buffer_size == 1000
+        if "beta1" in config.buffer_kwargs:
+            assert model.replay_buffer.beta1 == pytest.approx(config.buffer_kwargs["beta1"])
+        if algo == "sac" and "d_kl_max" in config.model_kwargs:
+            assert model.d_kl_max == config.model_kwargs["d_kl_max"]
+    finally:
+        env.close()
+
+
+@pytest.mark.parametrize("algo", sorted(ALGOS))
+def test_rl_zoo_module_is_the_yaml_with_real_objects(algo):
+    module = importlib.import_module(f"sb3_fer.zoo.{algo}")
+    entries = load_entries(algo)
+    assert module.hyperparams.keys() == entries.keys()
+    for env_id, entry in entries.items():
+        zoo = module.hyperparams[env_id]
+        assert isinstance(zoo["replay_buffer_class"], type) and issubclass(zoo["replay_buffer_class"], ReplayBuffer)
+        assert isinstance(zoo["policy_kwargs"], dict) and isinstance(zoo["replay_buffer_kwargs"], dict)
+        expected = {k: v for k, v in entry.items() if k not in SB3_FER_ONLY_KEYS}
+        expected["replay_buffer_class"] = get_buffer_class(entry["replay_buffer_class"])
+        for key in ("policy_kwargs", "replay_buffer_kwargs"):
+            expected[key] = eval(entry[key], {"__builtins__": {}, "dict": dict})  # as rl_zoo3 would
+        assert zoo == expected, env_id
+
+
+@pytest.mark.parametrize("algo", sorted(ALGOS))
+def test_stock_sb3_accepts_the_rl_zoo_entry(algo):
+    """rl_zoo3 passes the entry, less its run keys, to stock SB3: no sb3-fer-only argument may remain."""
+    entry = importlib.import_module(f"sb3_fer.zoo.{algo}").hyperparams["Pendulum-v1"]
+    kwargs = {k: v for k, v in entry.items() if k not in ZOO_RUN_KEYS}
+    kwargs["buffer_size"] = 1000
+    model = getattr(stable_baselines3, algo.upper())(entry["policy"], "Pendulum-v1", device="cpu", **kwargs)
+    assert type(model.replay_buffer) is entry["replay_buffer_class"]
+
+
+@pytest.mark.parametrize(
+    ("text", "expected"),
+    [
+        ("learning_rate:1e-3", ("learning_rate", 0.001)),  # YAML 1.1 alone would give the string "1e-3"
+        ("buffer_size:1e6", ("buffer_size", 1_000_000)),
+        ("gamma:0.98", ("gamma", 0.98)),
+        ("ent_coef:auto", ("ent_coef", "auto")),
+        ("replay_buffer_kwargs:dict(beta1=0.2)", ("replay_buffer_kwargs", "dict(beta1=0.2)")),
+    ],
+)
+def test_parse_override_reads_numbers_as_a_shell_user_means_them(text, expected):
+    assert parse_override(text) == expected
