@@ -77,3 +77,15 @@ def test_stock_sb3_accepts_the_rl_zoo_entry(algo):
 )
 def test_parse_override_reads_numbers_as_a_shell_user_means_them(text, expected):
     assert parse_override(text) == expected
+
+
+def test_ere_anneals_over_the_run_unless_told_otherwise():
+    from sb3_fer.zoo import load_hyperparams, parse_hyperparams
+    from sb3_fer.zoo.builder import build_model, make_env
+
+    config = parse_hyperparams(load_hyperparams("sac", "Pendulum-v1"), {"buffer_size": 1000}).with_buffer("ere")
+    config.n_timesteps = 1234
+    model = build_model("sac", make_env("Pendulum-v1", 1, 0, None), config, seed=0)
+    assert model.replay_buffer.anneal_timesteps == 1234
+    config.buffer_kwargs = {"anneal_timesteps": 99}
+    assert build_model("sac", make_env("Pendulum-v1", 1, 0, None), config, seed=0).replay_buffer.anneal_timesteps == 99

@@ -15,7 +15,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from numbers import Real
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 import torch as th
@@ -124,6 +124,9 @@ class EREReplayBuffer(ReplayBuffer):
     anneal_timesteps : int or None
         Transitions over which ``eta`` goes from ``eta0`` to 1 (``>= 0``); ``None`` or 0 = no annealing.
     """
+
+    # sb3-fer's trainer fills this constructor argument with the run's length unless it is given.
+    run_length_kwarg: ClassVar[str] = "anneal_timesteps"
 
     def __init__(
         self,

@@ -55,7 +55,12 @@ def build_model(
             if key in kwargs:
                 raise ValueError(f"hyperparameter {key!r} only applies to sac, not {algo}")
     buffer_class = get_buffer_class(config.buffer, dict_observations=isinstance(env.observation_space, spaces.Dict))
-    kwargs.update(replay_buffer_class=buffer_class, replay_buffer_kwargs=dict(config.buffer_kwargs))
+    buffer_kwargs = dict(config.buffer_kwargs)
+    run_length_kwarg = getattr(buffer_class, "run_length_kwarg", None)
+    if run_length_kwarg is not None and run_length_kwarg not in buffer_kwargs:
+        # Schedules defined over "training" (ERE's eta) follow the run's own length.
+        buffer_kwargs[run_length_kwarg] = config.n_timesteps
+    kwargs.update(replay_buffer_class=buffer_class, replay_buffer_kwargs=buffer_kwargs)
     if config.noise_type is not None:
         n_actions = env.action_space.shape[0]
         mean, sigma = np.zeros(n_actions), config.noise_std * np.ones(n_actions)
