@@ -2,7 +2,7 @@
 
 Each reference and candidate is timed in alternating rounds on the same 1e6-transition Hopper-sized
 buffer (obs 11, act 3), batch 256, so that machine noise hits both alike; the figure reported is the
-ratio of medians. Run: ``make bench-sampling`` (or ``python benchmarks/sampling.py --help``).
+median over rounds of the ratio to the reference timed in the same round. Run: ``make bench-sampling`` (or ``python benchmarks/sampling.py --help``).
 """
 
 from __future__ import annotations
@@ -36,8 +36,8 @@ def filled(buffer_class: type[ReplayBuffer], size: int, **kwargs) -> ReplayBuffe
     return buffer
 
 
-def time_interleaved(candidates: dict[str, Callable[[], object]], rounds: int, calls: int) -> dict[str, float]:
-    """Median seconds per call of each candidate over ``rounds`` alternating rounds of ``calls`` calls."""
+def time_interleaved(candidates: dict[str, Callable[[], object]], rounds: int, calls: int) -> dict[str, list[float]]:
+    """Seconds per call of each candidate in each of ``rounds`` alternating rounds of ``calls`` calls."""
     per_round: dict[str, list[float]] = {name: [] for name in candidates}
     for fn in candidates.values():  # warm-up
         for _ in range(20):
@@ -48,10 +48,10 @@ def time_interleaved(candidates: dict[str, Callable[[], object]], rounds: int, c
             for _ in range(calls):
                 fn()
             per_round[name].append((time.perf_counter() - start) / calls)
-    return {name: statistics.median(times) for name, times in per_round.items()}
+    return per_round
 
 
-def bench_fer(size: int, batch: int, rounds: int, calls: int) -> dict[str, float]:
+def bench_fer(size: int, batch: int, rounds: int, calls: int) -> dict[str, list[float]]:
     uniform = filled(ReplayBuffer, size)
     fer = filled(FERReplayBuffer, size)
     return time_interleaved(
@@ -61,7 +61,7 @@ def bench_fer(size: int, batch: int, rounds: int, calls: int) -> dict[str, float
     )
 
 
-def bench_per(size: int, batch: int, rounds: int, calls: int) -> dict[str, float] | None:
+def bench_per(size: int, batch: int, rounds: int, calls: int) -> dict[str, list[float]] | None:
     """Our ``PERReplayBuffer`` against cpprb's, each doing sample + torch batch + update_priorities."""
     try:
         import cpprb
@@ -110,10 +110,16 @@ def bench_per(size: int, batch: int, rounds: int, calls: int) -> dict[str, float
     )
 
 
-def report(title: str, times: dict[str, float], reference: str) -> None:
+def report(title: str, per_round: dict[str, list[float]], reference: str) -> None:
+    """Median time per call, and the median over rounds of the ratio to the reference in the same round."""
     print(f"\n{title}")
-    for name, seconds in times.items():
-        print(f"  {name:<45} {seconds * 1e6:8.1f} us   ratio {seconds / times[reference]:.3f}")
+    for name, times in per_round.items():
+        ratios = [t / r for t, r in zip(times, per_round[reference])]
+        low, high = np.percentile(ratios, [25, 75])
+        print(
+            f"  {name:<45} {statistics.median(times) * 1e6:8.1f} us   "
+            f"ratio {statistics.median(ratios):.3f} (IQR {low:.3f}-{high:.3f})"
+        )
 
 
 def main() -> None:

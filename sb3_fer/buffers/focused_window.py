@@ -43,9 +43,10 @@ def truncated_half_normal_ages(n: int, sigma: float, size: int, rng: np.random.G
     scale = sigma * _SQRT2
     # P(|Z| sigma < n) = erf(n / (sigma sqrt 2)): draw uniformly below it, then invert the CDF.
     mass = math.erf(n / scale)
-    ages = erfinv((np.random if rng is None else rng).uniform(0.0, mass, size))
-    ages *= scale
-    ages = ages.astype(np.int64)
+    draws = (np.random if rng is None else rng).uniform(0.0, mass, size)
+    draws = erfinv(draws, out=draws)
+    draws *= scale
+    ages = draws.astype(np.int64)
     # Only float rounding can reach n (when mass rounds to 1.0); no probability mass is moved.
     return np.minimum(ages, n - 1, out=ages)
 
