@@ -5,6 +5,13 @@
 # `kl_coef` and `d_kl_max` are sb3_fer.SAC's eq. 18 parameters (FER buffer only).
 # For rl_zoo3 itself use the Python modules: `-conf sb3_fer.zoo.sac` (same content, real classes).
 # rl_zoo3 builds stock SB3 SAC, so that module drops kl_coef and d_kl_max: FER sampling, no KL term.
+#
+# The other samplers take the same place in an entry (their defaults shown; `--buffer NAME` on the
+# command line switches an entry to them with these defaults):
+#   replay_buffer_class: per   replay_buffer_kwargs: "dict(alpha=0.6, beta0=0.4, eps=1e-6)"
+#   replay_buffer_class: ere   replay_buffer_kwargs: "dict(eta0=0.994, c_min=5000, updates_per_cycle=1000)"
+#                              (anneal_timesteps defaults to the run's n_timesteps)
+#   replay_buffer_class: cer   (no arguments)
 
 Pendulum-v1:
   n_timesteps: 20000

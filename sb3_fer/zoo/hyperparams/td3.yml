@@ -2,6 +2,13 @@
 # tables (256-256, lr 3e-4 as in its SAC table, batch 256, buffer 1e6) and the TD3 defaults
 # (exploration noise N(0, 0.1), policy delay 2). FER without KL for TD3 (paper Section IV-D).
 # For rl_zoo3 itself use `-conf sb3_fer.zoo.td3`.
+#
+# The other samplers take the same place in an entry (their defaults shown; `--buffer NAME` on the
+# command line switches an entry to them with these defaults):
+#   replay_buffer_class: per   replay_buffer_kwargs: "dict(alpha=0.6, beta0=0.4, eps=1e-6)"
+#   replay_buffer_class: ere   replay_buffer_kwargs: "dict(eta0=0.994, c_min=5000, updates_per_cycle=1000)"
+#                              (anneal_timesteps defaults to the run's n_timesteps)
+#   replay_buffer_class: cer   (no arguments)
 
 Pendulum-v1:
   n_timesteps: 20000
