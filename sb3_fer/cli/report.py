@@ -93,14 +93,7 @@ def parse_normalize(items: list[str]) -> dict[str, tuple[float, float]]:
 def run(args: argparse.Namespace) -> int:
     from sb3_fer.benchmark import ReportConfig, ResultsError, write_report
 
-    if args.final_evals < 1:
-        raise UserError(f"--final-evals must be >= 1, got {args.final_evals}")
-    if not 0 < args.threshold_fraction <= 1:
-        raise UserError(f"--threshold-fraction must be in (0, 1], got {args.threshold_fraction}")
-    if args.n_resamples < 100:
-        raise UserError(f"--n-resamples must be >= 100, got {args.n_resamples}")
-    if not 0 < args.confidence < 1:
-        raise UserError(f"--confidence must be in (0, 1), got {args.confidence}")
+    # ReportConfig validates the values; its ValueError names the option and becomes a one-line error.
     config = ReportConfig(
         final_evals=args.final_evals,
         threshold_fraction=args.threshold_fraction,
