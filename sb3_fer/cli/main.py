@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 from collections.abc import Sequence
 
@@ -34,7 +35,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         result = args.func(args)
     except (UserError, ValueError, TypeError) as error:
-        # Our validation raises ValueError/TypeError naming the parameter; show just that line.
+        # Our validation raises ValueError/TypeError naming the parameter; show just that line
+        # (SB3_FER_DEBUG=1 shows the traceback instead, for when the error is ours, not the user's).
+        if os.environ.get("SB3_FER_DEBUG"):
+            raise
         print(f"sb3-fer {args.command}: error: {error}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
