@@ -195,6 +195,16 @@ def _all_resamplable(samples: Sequence[np.ndarray]) -> bool:
     return all(np.asarray(sample).size >= 2 for sample in samples)
 
 
+def _with_interval(
+    value: float, samples: Sequence[np.ndarray], statistic: Any, n_resamples: int, confidence: float, seed: int
+) -> Estimate:
+    """``value`` with a stratified bootstrap interval of ``statistic``; ``nan`` bounds if a stratum has < 2 runs."""
+    if not _all_resamplable(samples):
+        return Estimate(value, math.nan, math.nan)
+    low, high = bootstrap_interval(samples, statistic, n_resamples=n_resamples, confidence=confidence, seed=seed)
+    return Estimate(value, float(low), float(high))
+
+
 def iqm_estimate(
     scores_per_env: Sequence[np.ndarray], *, n_resamples: int = 10_000, confidence: float = 0.95, seed: int = 0
 ) -> Estimate:
@@ -218,12 +228,7 @@ def iqm_estimate(
         value = float(_RLIABLE_METRICS.aggregate_iqm(np.concatenate(samples)[:, None]))
     else:
         value = float(interquartile_mean(*samples))
-    if not _all_resamplable(samples):
-        return Estimate(value, math.nan, math.nan)
-    low, high = bootstrap_interval(
-        samples, interquartile_mean, n_resamples=n_resamples, confidence=confidence, seed=seed
-    )
-    return Estimate(value, float(low), float(high))
+    return _with_interval(value, samples, interquartile_mean, n_resamples, confidence, seed)
 
 
 def improvement_estimate(
@@ -263,12 +268,7 @@ def improvement_estimate(
         )
     else:
         value = float(probability_of_improvement(*pairs))
-    if not _all_resamplable(pairs):
-        return Estimate(value, math.nan, math.nan)
-    low, high = bootstrap_interval(
-        pairs, probability_of_improvement, n_resamples=n_resamples, confidence=confidence, seed=seed
-    )
-    return Estimate(value, float(low), float(high))
+    return _with_interval(value, pairs, probability_of_improvement, n_resamples, confidence, seed)
 
 
 def normalized_auc(steps: np.ndarray, returns: np.ndarray) -> np.ndarray:

@@ -69,12 +69,6 @@ class _FocusedSampling:
         return self._get_samples(rows_from_ages(self, ages), env=env)  # type: ignore[attr-defined]
 
 
-def _window_from_kwargs(
-    beta1: float, d_kl_mid: float | str | None, ratio_bounds: tuple[float, float], kl_smoothing: float
-) -> FocusedWindow:
-    return FocusedWindow(beta1=beta1, d_kl_mid=d_kl_mid, ratio_bounds=ratio_bounds, kl_smoothing=kl_smoothing)
-
-
 class FERReplayBuffer(_FocusedSampling, ReplayBuffer):
     """Replay buffer sampling from a half-normal window centred on the newest transition.
 
@@ -115,7 +109,7 @@ class FERReplayBuffer(_FocusedSampling, ReplayBuffer):
                 "observation_space is a Dict space: FERReplayBuffer stores array observations, "
                 "use sb3_fer.FERDictReplayBuffer for Dict observation spaces"
             )
-        self.window = _window_from_kwargs(beta1, d_kl_mid, ratio_bounds, kl_smoothing)
+        self.window = FocusedWindow(beta1, d_kl_mid, ratio_bounds, kl_smoothing)
         super().__init__(
             buffer_size,
             observation_space,
@@ -204,7 +198,7 @@ class FERDictReplayBuffer(_FocusedSampling, DictReplayBuffer):
             )
         if optimize_memory_usage:
             raise ValueError("optimize_memory_usage=True is not supported by FERDictReplayBuffer (nor by SB3's)")
-        self.window = _window_from_kwargs(beta1, d_kl_mid, ratio_bounds, kl_smoothing)
+        self.window = FocusedWindow(beta1, d_kl_mid, ratio_bounds, kl_smoothing)
         super().__init__(
             buffer_size,
             observation_space,
