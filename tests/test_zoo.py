@@ -14,7 +14,7 @@ from sb3_fer.zoo.builder import build_model, make_env
 PAPER_ENVS = {"Pendulum-v1", "Hopper-v5", "Walker2d-v5", "HalfCheetah-v5", "Ant-v5", "Humanoid-v5", "racetrack-v1"}
 ENTRIES = [(algo, env_id) for algo in sorted(ALGOS) for env_id in load_entries(algo)]
 # What rl_zoo3 consumes itself rather than passing to the algorithm's constructor.
-ZOO_RUN_KEYS = {"n_timesteps", "policy", "n_envs", "normalize", "noise_type", "noise_std"}
+ZOO_RUN_KEYS = {"n_timesteps", "policy", "n_envs", "normalize", "noise_type", "noise_std", "env_wrapper"}
 
 
 @pytest.mark.parametrize("algo", sorted(ALGOS))

@@ -123,8 +123,10 @@ def execute_run(spec: RunSpec, out_dir: str) -> dict[str, object]:
     out = Path(out_dir)
     config = parse_hyperparams(load_hyperparams(spec.algo, spec.env, spec.conf)).with_buffer(spec.buffer)
     config.n_timesteps = spec.n_timesteps
-    env = make_env(spec.env, config.n_envs, spec.seed, config.normalize)
-    eval_env = make_env(spec.env, 1, spec.seed + 10_000, config.normalize, training=False)
+    env = make_env(spec.env, config.n_envs, spec.seed, config.normalize, env_wrapper=config.env_wrapper)
+    eval_env = make_env(
+        spec.env, 1, spec.seed + 10_000, config.normalize, training=False, env_wrapper=config.env_wrapper
+    )
     model = build_model(spec.algo, env, config, seed=spec.seed, device="cpu")
     start = time.perf_counter()
 

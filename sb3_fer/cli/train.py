@@ -136,9 +136,13 @@ def make_env_pair(env_id: str, config: RunConfig, seed: int, with_eval: bool = T
     """Training env and (optionally) a frozen-normalization evaluation env, seeded apart."""
     from sb3_fer.zoo.builder import make_env
 
-    env = make_env(env_id, config.n_envs, seed, config.normalize, training=True)
+    env = make_env(env_id, config.n_envs, seed, config.normalize, training=True, env_wrapper=config.env_wrapper)
     # Offset so that no evaluation episode replays a training env's seed sequence.
-    eval_env = make_env(env_id, 1, seed + 10_000, config.normalize, training=False) if with_eval else None
+    eval_env = (
+        make_env(env_id, 1, seed + 10_000, config.normalize, training=False, env_wrapper=config.env_wrapper)
+        if with_eval
+        else None
+    )
     return env, eval_env
 
 

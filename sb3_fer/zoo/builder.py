@@ -3,8 +3,11 @@
 from __future__ import annotations
 
 import copy
+import importlib
+from collections.abc import Callable, Sequence
 from typing import Any
 
+import gymnasium as gym
 import numpy as np
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.env_util import make_vec_env
@@ -17,12 +20,45 @@ from sb3_fer.envs import ensure_registered
 from sb3_fer.zoo.hyperparams import RunConfig
 
 
+def wrapper_class(env_wrapper: Sequence[tuple[str, dict[str, Any]]]) -> Callable[[gym.Env], gym.Env] | None:
+    """One callable applying the ``env_wrapper`` classes in order, as rl_zoo3's ``get_wrapper_class``."""
+    if not env_wrapper:
+        return None
+    classes = []
+    for path, kwargs in env_wrapper:
+        module, _, name = path.rpartition(".")
+        try:
+            classes.append((getattr(importlib.import_module(module), name), kwargs))
+        except (ImportError, AttributeError, ValueError) as error:
+            raise ValueError(f"hyperparameter env_wrapper: cannot import {path!r}: {error}") from None
+
+    def wrap(env: gym.Env) -> gym.Env:
+        for cls, kwargs in classes:
+            env = cls(env, **kwargs)
+        return env
+
+    return wrap
+
+
 def make_env(
-    env_id: str, n_envs: int, seed: int | None, normalize: dict[str, Any] | None, training: bool = True
+    env_id: str,
+    n_envs: int,
+    seed: int | None,
+    normalize: dict[str, Any] | None,
+    training: bool = True,
+    env_wrapper: Sequence[tuple[str, dict[str, Any]]] = (),
 ) -> VecEnv:
-    """``make_vec_env`` plus VecNormalize when the config asks for it (frozen, raw rewards for evaluation)."""
+    """``make_vec_env`` with the zoo's ``env_wrapper`` (per env, inside the Monitor) plus VecNormalize
+    when the config asks for it (frozen, raw rewards for evaluation)."""
     ensure_registered(env_id)
-    env = make_vec_env(env_id, n_envs=n_envs, seed=seed)
+    wrap = wrapper_class(env_wrapper)
+
+    def make_wrapped(**kwargs: Any) -> gym.Env:
+        return wrap(gym.make(env_id, **kwargs))
+
+    # make_vec_env applies its own wrapper_class outside the Monitor, which would then miss the
+    # episode ends a TimeLimit wrapper adds (and evaluate_policy would never count them).
+    env = make_vec_env(env_id if wrap is None else make_wrapped, n_envs=n_envs, seed=seed)
     if normalize is not None:
         kwargs = dict(normalize)
         if not training:
@@ -47,14 +83,12 @@ def build_model(
     """
     if algo not in ALGOS:
         raise ValueError(f"unknown algo {algo!r}; choose one of {', '.join(ALGOS)}")
-    from gymnasium import spaces
-
     kwargs = copy.deepcopy(config.model_kwargs)  # SB3 mutates policy_kwargs in place
     if algo != "sac":
         for key in ("kl_coef", "d_kl_max"):
             if key in kwargs:
                 raise ValueError(f"hyperparameter {key!r} only applies to sac, not {algo}")
-    buffer_class = get_buffer_class(config.buffer, dict_observations=isinstance(env.observation_space, spaces.Dict))
+    buffer_class = get_buffer_class(config.buffer, dict_observations=isinstance(env.observation_space, gym.spaces.Dict))
     buffer_kwargs = dict(config.buffer_kwargs)
     run_length_kwarg = getattr(buffer_class, "run_length_kwarg", None)
     if run_length_kwarg is not None and run_length_kwarg not in buffer_kwargs:

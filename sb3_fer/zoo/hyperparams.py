@@ -20,8 +20,8 @@ import yaml
 HYPERPARAMS_DIR = Path(__file__).parent / "hyperparams"
 
 # Keys the zoo handles itself rather than passing to the algorithm's constructor.
-_RUN_KEYS = {"n_timesteps", "policy", "n_envs", "normalize", "noise_type", "noise_std"}
-_UNSUPPORTED_KEYS = {"env_wrapper", "frame_stack", "callback", "vec_env_wrapper", "normalize_kwargs"}
+_RUN_KEYS = {"n_timesteps", "policy", "n_envs", "normalize", "noise_type", "noise_std", "env_wrapper"}
+_UNSUPPORTED_KEYS = {"frame_stack", "callback", "vec_env_wrapper", "normalize_kwargs"}
 # SAC-FER's own constructor arguments: not understood by stock SB3 (hence by rl_zoo3).
 SB3_FER_ONLY_KEYS = {"kl_coef", "d_kl_max"}
 _FLOAT = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)[eE][-+]?\d+")
@@ -110,6 +110,7 @@ class RunConfig:
     normalize: dict[str, Any] | None = None
     noise_type: str | None = None
     noise_std: float = 0.1
+    env_wrapper: list[tuple[str, dict[str, Any]]] = field(default_factory=list)
     buffer: str = "uniform"
     buffer_kwargs: dict[str, Any] = field(default_factory=dict)
     model_kwargs: dict[str, Any] = field(default_factory=dict)
@@ -125,6 +126,8 @@ class RunConfig:
         entry: dict[str, Any] = {"n_timesteps": self.n_timesteps, "policy": self.policy, "n_envs": self.n_envs}
         if self.normalize is not None:
             entry["normalize"] = _zoo_string(self.normalize)
+        if self.env_wrapper:
+            entry["env_wrapper"] = [{path: dict(kwargs)} for path, kwargs in self.env_wrapper]
         if self.noise_type is not None:
             entry.update(noise_type=self.noise_type, noise_std=self.noise_std)
         entry["replay_buffer_class"] = self.buffer
@@ -177,10 +180,34 @@ def parse_hyperparams(entry: dict[str, Any], overrides: dict[str, Any] | None = 
         normalize=normalize,
         noise_type=entry.get("noise_type"),
         noise_std=float(entry.get("noise_std", 0.1)),
+        env_wrapper=_parse_env_wrapper(entry.get("env_wrapper")),
         buffer=buffer,
         buffer_kwargs=buffer_kwargs,
         model_kwargs=model_kwargs,
     )
+
+
+def _parse_env_wrapper(value: Any) -> list[tuple[str, dict[str, Any]]]:
+    """rl-baselines3-zoo's ``env_wrapper``: ``"module.Class"``, ``{"module.Class": {kwargs}}`` or a list
+    of either, applied in order (innermost first)."""
+    if value is None:
+        return []
+    wrappers = []
+    for item in value if isinstance(value, list) else [value]:
+        if isinstance(item, str):
+            path, kwargs = item, {}
+        elif isinstance(item, dict) and len(item) == 1:
+            ((path, kwargs),) = item.items()
+            kwargs = {} if kwargs is None else kwargs
+        else:
+            path, kwargs = None, None
+        if not isinstance(path, str) or "." not in path or not isinstance(kwargs, dict):
+            raise ValueError(
+                f"hyperparameter env_wrapper entries must be 'module.Class' or {{'module.Class': {{kwargs}}}}, "
+                f"got {item!r}"
+            )
+        wrappers.append((path, dict(kwargs)))
+    return wrappers
 
 
 def _registry_name(buffer_class: type) -> str:
