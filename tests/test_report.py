@@ -10,6 +10,7 @@ import pandas as pd
 import pytest
 
 from sb3_fer.benchmark import ReportConfig, build_report, load_results, plot_env_curves, write_report
+from sb3_fer.benchmark import efficiency as eff
 from sb3_fer.benchmark import statistics as st
 from sb3_fer.cli.main import main
 
@@ -137,14 +138,14 @@ def test_bootstrap_intervals_agree_with_numpy_resampling():
 
 
 def test_threshold_and_speed_up_definitions():
-    assert st.default_threshold(200.0) == pytest.approx(160.0)
-    assert st.default_threshold(-200.0) == pytest.approx(-240.0)  # below the best, so reachable
-    assert st.first_step_reaching(np.array([0, 10, 20]), np.array([1.0, 5.0, 9.0]), 5.0) == 10
-    assert st.first_step_reaching(np.array([0, 10]), np.array([1.0, 2.0]), 5.0) is None
-    assert str(st.speed_up(8000, 4000, 10_000)) == "2.00"
-    assert str(st.speed_up(None, 4000, 10_000)) == ">2.50"
-    assert str(st.speed_up(5000, None, 10_000)) == "<0.50"
-    assert str(st.speed_up(None, None, 10_000)) == "—"
+    assert eff.default_threshold(200.0) == pytest.approx(160.0)
+    assert eff.default_threshold(-200.0) == pytest.approx(-240.0)  # below the best, so reachable
+    assert eff.first_step_reaching(np.array([0, 10, 20]), np.array([1.0, 5.0, 9.0]), 5.0) == 10
+    assert eff.first_step_reaching(np.array([0, 10]), np.array([1.0, 2.0]), 5.0) is None
+    assert str(eff.speed_up(8000, 4000, 10_000)) == "2.00"
+    assert str(eff.speed_up(None, 4000, 10_000)) == ">2.50"
+    assert str(eff.speed_up(5000, None, 10_000)) == "<0.50"
+    assert str(eff.speed_up(None, None, 10_000)) == "—"
 
 
 def test_shards_duplicates_truncated_rows_and_unfinished_run(tmp_path):

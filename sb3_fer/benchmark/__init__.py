@@ -1,7 +1,8 @@
 """Benchmark harness: ``runner`` (``sb3-fer bench``) writes ``results.csv``; ``sb3-fer report`` reads it.
 
-The report side: ``results`` reads and validates the CSV files, ``report`` computes the tables, ``plots`` draws
-the learning curves, ``markdown`` renders ``summary.md`` and ``writer`` writes everything into a folder.
+The report side: ``results`` reads and validates the CSV files, ``statistics`` (intervals, IQM, P(improvement))
+and ``efficiency`` (AUC, steps to threshold, speed-up) hold the metrics, ``report`` computes the tables,
+``plots`` draws the learning curves, ``markdown`` renders ``summary.md`` and ``writer`` writes everything.
 
 The report names below are imported on first use, so ``import sb3_fer.benchmark.runner`` does not pull in
 pandas, scipy or matplotlib.

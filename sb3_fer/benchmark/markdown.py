@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pandas as pd
 
+from sb3_fer.benchmark import efficiency as eff
 from sb3_fer.benchmark import statistics as st
 from sb3_fer.benchmark.report import method_order
 
@@ -36,7 +37,7 @@ def _interval(low: float, high: float, digits: int = 2) -> str:
 
 def _speed_up_text(ratio: float, relation: str) -> str:
     if relation in ("=", ">", "<"):
-        return str(st.SpeedUp(ratio, relation))
+        return str(eff.SpeedUp(ratio, relation))
     return relation
 
 

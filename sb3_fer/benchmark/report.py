@@ -31,6 +31,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
+from sb3_fer.benchmark import efficiency as eff
 from sb3_fer.benchmark import statistics as st
 from sb3_fer.benchmark.results import ROW_KEY, RUN_KEY, ResultsError
 
@@ -183,14 +184,14 @@ def build_report(results: pd.DataFrame, config: ReportConfig | None = None, note
         wide = wide[grid]
         runs.loc[wide.index, "final"] = wide.iloc[:, -config.final_evals :].mean(axis=1)
         if len(grid) >= 2:
-            runs.loc[wide.index, "auc"] = st.normalized_auc(grid, wide.to_numpy())
+            runs.loc[wide.index, "auc"] = eff.normalized_auc(grid, wide.to_numpy())
         else:
             notes.append(f"{env}: a single common step, so no AUC")
         env_runs = runs.loc[env].reset_index()
         finals = {m: env_runs.loc[env_runs["method"] == m, "final"].to_numpy() for m in methods}
         final_means = {m: float(v.mean()) for m, v in finals.items() if v.size}
         best = max(final_means.values())
-        threshold = config.thresholds.get(env, st.default_threshold(best, config.threshold_fraction))
+        threshold = config.thresholds.get(env, eff.default_threshold(best, config.threshold_fraction))
         reached: dict[str, int | None] = {}
         method_rows = wide.index.get_level_values("algo") + "/" + wide.index.get_level_values("buffer")
         for method in (m for m in methods if m in final_means):
@@ -200,7 +201,7 @@ def build_report(results: pd.DataFrame, config: ReportConfig | None = None, note
                 | {"mean": estimate.value, "low": estimate.low, "high": estimate.high}
             )
             curve = wide[method_rows == method].to_numpy().mean(axis=0)
-            reached[method] = st.first_step_reaching(grid, curve, threshold)
+            reached[method] = eff.first_step_reaching(grid, curve, threshold)
         for method in reached:
             aucs = env_runs.loc[env_runs["method"] == method, "auc"].to_numpy()
             estimate = st.mean_estimate(aucs, **boot) if len(grid) >= 2 else st.Estimate(math.nan, math.nan, math.nan)
@@ -208,7 +209,7 @@ def build_report(results: pd.DataFrame, config: ReportConfig | None = None, note
             if method == baseline:
                 ratio, relation = math.nan, "baseline"
             elif baseline in reached:
-                speed_up = st.speed_up(reached[baseline], reached[method], int(grid[-1]))
+                speed_up = eff.speed_up(reached[baseline], reached[method], int(grid[-1]))
                 ratio, relation = speed_up.ratio, speed_up.relation or "neither reached"
             else:
                 ratio, relation = math.nan, "no baseline"

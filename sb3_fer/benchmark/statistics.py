@@ -1,4 +1,4 @@
-"""Metric functions of the benchmark report: bootstrap intervals, IQM, probability of improvement, AUC, thresholds.
+"""Statistics of the benchmark report: bootstrap intervals, IQM and probability of improvement.
 
 Interval estimates are percentile bootstraps from :func:`scipy.stats.bootstrap` with a fixed seed. With several
 samples (one per env) scipy resamples each sample independently, which is the stratified bootstrap of rliable
@@ -19,7 +19,7 @@ from types import ModuleType
 from typing import Any
 
 import numpy as np
-from scipy import integrate, stats
+from scipy import stats
 
 IQM_TRIM = 0.25
 BOOTSTRAP_METHOD = "percentile"
@@ -269,77 +269,3 @@ def improvement_estimate(
     else:
         value = float(probability_of_improvement(*pairs))
     return _with_interval(value, pairs, probability_of_improvement, n_resamples, confidence, seed)
-
-
-def normalized_auc(steps: np.ndarray, returns: np.ndarray) -> np.ndarray:
-    """Trapezoid area under ``returns`` over ``steps`` divided by the step span: a mean return over the span.
-
-    Parameters
-    ----------
-    steps : np.ndarray
-        Increasing eval steps, shape ``(n_steps,)``, at least two.
-    returns : np.ndarray
-        Shape ``(..., n_steps)``.
-
-    Returns
-    -------
-    np.ndarray
-        Shape ``returns.shape[:-1]``.
-    """
-    steps = np.asarray(steps, dtype=float)
-    if steps.size < 2 or np.any(np.diff(steps) <= 0):
-        raise ValueError(f"normalized_auc needs at least two increasing steps, got {steps.tolist()}")
-    return integrate.trapezoid(np.asarray(returns, dtype=float), steps, axis=-1) / (steps[-1] - steps[0])
-
-
-def default_threshold(best_final: float, fraction: float = 0.8) -> float:
-    """``best - (1 - fraction) * |best|``: ``fraction * best`` for a positive best return, below it otherwise."""
-    return float(best_final - (1.0 - fraction) * abs(best_final))
-
-
-def first_step_reaching(steps: np.ndarray, curve: np.ndarray, threshold: float) -> int | None:
-    """First step whose ``curve`` value is ``>= threshold``, or ``None`` when it never is."""
-    reached = np.flatnonzero(np.asarray(curve) >= threshold)
-    return int(np.asarray(steps)[reached[0]]) if reached.size else None
-
-
-@dataclass(frozen=True)
-class SpeedUp:
-    """``steps_baseline / steps_method``; ``relation`` is ``"="``, ``">"`` or ``"<"`` (a bound) or ``""`` (none)."""
-
-    ratio: float
-    relation: str
-
-    def __str__(self) -> str:
-        if not self.relation:
-            return "—"
-        text = "inf" if math.isinf(self.ratio) else f"{self.ratio:.2f}"
-        return text if self.relation == "=" else f"{self.relation}{text}"
-
-
-def speed_up(baseline_steps: int | None, method_steps: int | None, last_step: int) -> SpeedUp:
-    """Speed-up of a method over the baseline in steps to the threshold.
-
-    Parameters
-    ----------
-    baseline_steps, method_steps : int or None
-        First step at the threshold, ``None`` when not reached by ``last_step``.
-    last_step : int
-        Last step of the compared grid; a curve that did not reach the threshold would need more than this.
-
-    Returns
-    -------
-    SpeedUp
-        Exact when both reached it, a bound when one did, no value when neither did.
-    """
-    if baseline_steps == 0:
-        return SpeedUp(1.0 if method_steps == 0 else 0.0, "=")
-    if method_steps == 0:
-        return SpeedUp(math.inf, "=")
-    if baseline_steps is not None and method_steps is not None:
-        return SpeedUp(baseline_steps / method_steps, "=")
-    if method_steps is not None:
-        return SpeedUp(last_step / method_steps, ">")
-    if baseline_steps is not None:
-        return SpeedUp(baseline_steps / last_step, "<")
-    return SpeedUp(math.nan, "")
