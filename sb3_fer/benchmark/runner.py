@@ -117,16 +117,13 @@ def execute_run(spec: RunSpec, out_dir: str) -> dict[str, object]:
     from stable_baselines3.common.evaluation import evaluate_policy
 
     from sb3_fer.zoo import load_hyperparams, parse_hyperparams
-    from sb3_fer.zoo.builder import build_model, make_env
+    from sb3_fer.zoo.builder import build_model, make_env_pair
 
     th.set_num_threads(1)
     out = Path(out_dir)
     config = parse_hyperparams(load_hyperparams(spec.algo, spec.env, spec.conf)).with_buffer(spec.buffer)
     config.n_timesteps = spec.n_timesteps
-    env = make_env(spec.env, config.n_envs, spec.seed, config.normalize, env_wrapper=config.env_wrapper)
-    eval_env = make_env(
-        spec.env, 1, spec.seed + 10_000, config.normalize, training=False, env_wrapper=config.env_wrapper
-    )
+    env, eval_env = make_env_pair(spec.env, config, spec.seed)
     model = build_model(spec.algo, env, config, seed=spec.seed, device="cpu")
     start = time.perf_counter()
 

@@ -132,20 +132,6 @@ def resolve_config(
     return config
 
 
-def make_env_pair(env_id: str, config: RunConfig, seed: int, with_eval: bool = True) -> tuple[Any, Any]:
-    """Training env and (optionally) a frozen-normalization evaluation env, seeded apart."""
-    from sb3_fer.zoo.builder import make_env
-
-    env = make_env(env_id, config.n_envs, seed, config.normalize, training=True, env_wrapper=config.env_wrapper)
-    # Offset so that no evaluation episode replays a training env's seed sequence.
-    eval_env = (
-        make_env(env_id, 1, seed + 10_000, config.normalize, training=False, env_wrapper=config.env_wrapper)
-        if with_eval
-        else None
-    )
-    return env, eval_env
-
-
 def new_run_dir(root: Path, env_id: str) -> Path:
     """``root/<env>_<n>`` with ``n`` one more than the largest existing one (rl_zoo3's numbering)."""
     name = env_id.replace("/", "-")
@@ -178,7 +164,7 @@ def run(args: argparse.Namespace) -> int:
     from stable_baselines3.common.callbacks import EvalCallback
     from stable_baselines3.common.vec_env import VecNormalize
 
-    from sb3_fer.zoo.builder import build_model
+    from sb3_fer.zoo.builder import build_model, make_env_pair
 
     config = resolve_config(args.algo, args.env, args.conf_file, args.buffer, args.hyperparams)
     for flag, value in (("--n-timesteps", args.n_timesteps), ("--n-envs", args.n_envs)):

@@ -16,7 +16,7 @@ from typing import Any
 import yaml
 
 from sb3_fer.cli.errors import UserError
-from sb3_fer.cli.train import add_run_arguments, make_env_pair, resolve_config
+from sb3_fer.cli.train import add_run_arguments, resolve_config
 from sb3_fer.zoo.hyperparams import RunConfig
 
 # Search space: log-uniform as the paper's values span decades (beta1 1/3, D_KL,max 5).
@@ -127,7 +127,7 @@ def make_objective(args: argparse.Namespace, base: RunConfig) -> Any:
     import optuna
     from stable_baselines3.common.callbacks import EvalCallback
 
-    from sb3_fer.zoo.builder import build_model
+    from sb3_fer.zoo.builder import build_model, make_env_pair
 
     class TrialEvalCallback(EvalCallback):
         """``EvalCallback`` that reports each evaluation to the trial and stops when the pruner says so."""

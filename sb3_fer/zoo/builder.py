@@ -67,6 +67,16 @@ def make_env(
     return env
 
 
+def make_env_pair(env_id: str, config: RunConfig, seed: int, with_eval: bool = True) -> tuple[VecEnv, VecEnv | None]:
+    """Training env and (optionally) a frozen-normalization evaluation env, seeded apart."""
+    env = make_env(env_id, config.n_envs, seed, config.normalize, training=True, env_wrapper=config.env_wrapper)
+    if not with_eval:
+        return env, None
+    # Offset so that no evaluation episode replays a training env's seed sequence.
+    eval_seed = seed + 10_000
+    return env, make_env(env_id, 1, eval_seed, config.normalize, training=False, env_wrapper=config.env_wrapper)
+
+
 def build_model(
     algo: str,
     env: VecEnv,
