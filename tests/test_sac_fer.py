@@ -66,7 +66,7 @@ def test_kl_off_and_no_local_adjustment_trains_exactly_like_stock_sac_with_fer()
     stock = trained(sb3.SAC, 300, "MlpPolicy", pendulum(2), **kwargs)
     assert ours.replay_buffer.stores_behaviour_policy  # so the override, not stock train(), ran
     assert_same_parameters(ours, stock)
-    assert ours.logger.name_to_value["fer/kl"] > 0
+    assert ours.logger.name_to_value["fer/kl_mean"] > 0
 
 
 def test_kl_term_changes_training():
@@ -133,7 +133,7 @@ def test_tensorboard_scalars(tmp_path):
     events = EventAccumulator(str(run_dir))
     events.Reload()
     tags = set(events.Tags()["scalars"])
-    assert {"fer/sigma", "fer/beta2", "fer/kl", "fer/kl_term"} <= tags
+    assert {"fer/sigma", "fer/beta2", "fer/kl_mean", "fer/kl_term"} <= tags
 
 
 def test_save_load_roundtrip(tmp_path):

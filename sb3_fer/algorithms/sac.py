@@ -62,7 +62,7 @@ class SAC(StockSAC):
                 "use_sde=True is not supported with FER's KL term (SPEC section 5): pass use_sde=False, "
                 "or kl_coef=0 and replay_buffer_kwargs={'d_kl_mid': None}"
             )
-        # Stored even when neither eq. 17 nor eq. 18 is on, so that fer/kl is always logged.
+        # Stored even when neither eq. 17 nor eq. 18 is on, so that the fer/kl_* diagnostics are always logged.
         if isinstance(buffer, FERReplayBuffer) and not self.use_sde and not buffer.stores_behaviour_policy:
             buffer.enable_behaviour_policy()
 
@@ -94,7 +94,8 @@ class SAC(StockSAC):
         if prioritized:
             anneal_beta(self.replay_buffer, self._current_progress_remaining)
 
-        ent_coef_losses, ent_coefs, actor_losses, critic_losses, kls, kl_terms = [], [], [], [], [], []
+        ent_coef_losses, ent_coefs, actor_losses, critic_losses, kl_terms = [], [], [], [], []
+        kl_stats: list[dict[str, float]] = []
         for gradient_step in range(gradient_steps):
             replay_data = self.replay_buffer.sample(batch_size, env=self._vec_normalize_env)  # type: ignore[union-attr]
             discounts = replay_data.discounts if replay_data.discounts is not None else self.gamma
@@ -150,7 +151,7 @@ class SAC(StockSAC):
                 kl = diagonal_gaussian_kl(mean, log_std, replay_data.behaviour_mean, replay_data.behaviour_log_std)
                 batch_kl = max(kl.mean().item(), 0.0)  # float rounding can take a zero KL below 0
                 self.replay_buffer.report_kl(batch_kl)  # eq. 17 sizes the next window from it
-                kls.append(batch_kl)
+                kl_stats.append(_kl_statistics(kl.detach(), batch_kl, log_std.detach(), self.d_kl_max))
                 if self.kl_coef > 0:
                     # Clamp per sample, then average: no gradient pushes a sample past D_max.
                     kl_term = kl_distance_term(kl, self.kl_coef, self.d_kl_max)
@@ -173,10 +174,25 @@ class SAC(StockSAC):
         self.logger.record("train/critic_loss", np.mean(critic_losses))
         if len(ent_coef_losses) > 0:
             self.logger.record("train/ent_coef_loss", np.mean(ent_coef_losses))
-        if kls:
-            self.logger.record("fer/kl", np.mean(kls))
+        for key in kl_stats[0] if kl_stats else ():
+            self.logger.record(key, np.mean([stats[key] for stats in kl_stats]))
         if kl_terms:
             self.logger.record("fer/kl_term", np.mean(kl_terms))
         if prioritized:
             self.logger.record("per/beta", self.replay_buffer.beta)
         record_window(self.logger, self.replay_buffer)
+
+
+def _kl_statistics(kl: th.Tensor, kl_mean: float, log_std: th.Tensor, d_kl_max: float) -> dict[str, float]:
+    """Diagnostics of one batch: its per-sample KL distribution and the current policy's width.
+
+    ``kl`` has shape ``(batch,)``; ``log_std`` ``(batch, action_dim)``. The mean is what eq. 17 sees;
+    the median and the clamped fraction show how much of it is outliers and how much of the batch
+    the eq. 18 clamp has already switched off.
+    """
+    return {
+        "fer/kl_mean": kl_mean,
+        "fer/kl_median": kl.median().item(),
+        "fer/kl_clamped_fraction": (kl >= d_kl_max).float().mean().item(),
+        "fer/log_std_mean": log_std.mean().item(),
+    }

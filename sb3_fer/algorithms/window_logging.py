@@ -7,10 +7,13 @@ from typing import Any
 from stable_baselines3.common.logger import Logger
 
 from sb3_fer.buffers.fer import FERDictReplayBuffer, FERReplayBuffer
+from sb3_fer.buffers.rows import n_valid_rows
 
 
 def record_window(logger: Logger, buffer: Any) -> None:
-    """Record ``fer/sigma`` and ``fer/beta2`` when ``buffer`` is a FER buffer."""
+    """Record ``fer/sigma``, ``fer/sigma_over_n`` (the effective ``beta1``) and ``fer/beta2`` for a FER buffer."""
     if isinstance(buffer, (FERReplayBuffer, FERDictReplayBuffer)):
-        logger.record("fer/sigma", buffer.sigma)
+        sigma = buffer.sigma
+        logger.record("fer/sigma", sigma)
+        logger.record("fer/sigma_over_n", sigma / max(n_valid_rows(buffer), 1))
         logger.record("fer/beta2", buffer.beta2)

@@ -3,10 +3,12 @@
 Layout of an output directory::
 
     DIR/results.csv        one row per evaluation: env, algo, buffer, seed, step, return, wall
+    DIR/diagnostics.csv    one row per evaluation and logger scalar: env, algo, buffer, seed, step, name,
+                           value (the scalar's mean over the steps since the previous evaluation)
     DIR/runs/<run>.json    written when a run finishes: wall time, env steps per second, final return
 
-A run counts as done only when its JSON exists; rows of runs that were interrupted are dropped when
-the benchmark is resumed, and those runs start again from scratch. Shards (``--shard i/n``) take every
+A run counts as done only when its JSON exists; rows (of both CSV files) of runs that were interrupted
+are dropped when the benchmark is resumed, and those runs start again from scratch. Shards (``--shard i/n``) take every
 n-th run of the sorted grid; give each machine its own DIR and pass all of them to ``sb3-fer report``.
 """
 
@@ -24,6 +26,8 @@ from multiprocessing import get_context
 from pathlib import Path
 
 RESULT_COLUMNS = ("env", "algo", "buffer", "seed", "step", "return", "wall")
+DIAGNOSTIC_COLUMNS = ("env", "algo", "buffer", "seed", "step", "name", "value")
+_CSV_COLUMNS = {"results.csv": RESULT_COLUMNS, "diagnostics.csv": DIAGNOSTIC_COLUMNS}
 
 
 @dataclass(frozen=True)
@@ -79,32 +83,38 @@ def _row_run_id(row: dict[str, str]) -> str:
 
 
 def prune_unfinished_rows(out_dir: Path) -> int:
-    """Drop the rows of interrupted runs from ``results.csv``; returns how many were dropped."""
-    path = out_dir / "results.csv"
-    if not path.exists():
-        return 0
+    """Drop the rows of interrupted runs from ``results.csv``; returns how many were dropped.
+
+    ``diagnostics.csv`` is pruned alike (its rows are not counted).
+    """
     finished = finished_run_ids(out_dir)
-    with open(path, newline="") as stream:
-        rows = list(csv.DictReader(stream))
-    kept = [row for row in rows if _row_run_id(row) in finished]
-    tmp = path.with_suffix(".csv.tmp")
-    with open(tmp, "w", newline="") as stream:
-        writer = csv.DictWriter(stream, fieldnames=RESULT_COLUMNS)
-        writer.writeheader()
-        writer.writerows(kept)
-    os.replace(tmp, path)
-    return len(rows) - len(kept)
+    dropped = {}
+    for name, columns in _CSV_COLUMNS.items():
+        path = out_dir / name
+        if not path.exists():
+            continue
+        with open(path, newline="") as stream:
+            rows = list(csv.DictReader(stream))
+        kept = [row for row in rows if _row_run_id(row) in finished]
+        tmp = path.with_suffix(".csv.tmp")
+        with open(tmp, "w", newline="") as stream:
+            writer = csv.DictWriter(stream, fieldnames=columns)
+            writer.writeheader()
+            writer.writerows(kept)
+        os.replace(tmp, path)
+        dropped[name] = len(rows) - len(kept)
+    return dropped.get("results.csv", 0)
 
 
-def append_row(out_dir: Path, row: dict[str, object]) -> None:
-    """Append one evaluation row; an exclusive lock keeps parallel workers' lines whole."""
-    path = out_dir / "results.csv"
-    with open(path, "a", newline="") as stream:
+def append_rows(out_dir: Path, rows: Sequence[dict[str, object]], name: str = "results.csv") -> None:
+    """Append rows to ``out_dir/name``; an exclusive lock keeps parallel workers' lines whole."""
+    columns = _CSV_COLUMNS[name]
+    with open(out_dir / name, "a", newline="") as stream:
         fcntl.flock(stream, fcntl.LOCK_EX)
         try:
             if stream.tell() == 0:
-                stream.write(",".join(RESULT_COLUMNS) + "\n")
-            csv.writer(stream).writerow([row[column] for column in RESULT_COLUMNS])
+                stream.write(",".join(columns) + "\n")
+            csv.writer(stream).writerows([[row[column] for column in columns] for row in rows])
             stream.flush()
         finally:
             fcntl.flock(stream, fcntl.LOCK_UN)
@@ -113,9 +123,10 @@ def append_row(out_dir: Path, row: dict[str, object]) -> None:
 def execute_run(spec: RunSpec, out_dir: str) -> dict[str, object]:
     """Train one run, appending an evaluation row at step 0 and every ``eval_freq`` steps."""
     import torch as th
-    from stable_baselines3.common.callbacks import BaseCallback, EvalCallback
+    from stable_baselines3.common.callbacks import BaseCallback, CallbackList, EvalCallback
     from stable_baselines3.common.evaluation import evaluate_policy
 
+    from sb3_fer.benchmark.training_diagnostics import ScalarAverager
     from sb3_fer.zoo import load_hyperparams, parse_hyperparams
     from sb3_fer.zoo.builder import build_model, make_env_pair
 
@@ -127,9 +138,15 @@ def execute_run(spec: RunSpec, out_dir: str) -> dict[str, object]:
     model = build_model(spec.algo, env, config, seed=spec.seed, device="cpu")
     start = time.perf_counter()
 
+    averager = ScalarAverager()
+
     def record(step: int, mean_return: float) -> None:
         wall = time.perf_counter() - start
-        append_row(out, {**_labels(spec), "step": step, "return": f"{mean_return:.4f}", "wall": f"{wall:.2f}"})
+        labels = {**_labels(spec), "step": step}
+        append_rows(out, [{**labels, "return": f"{mean_return:.4f}", "wall": f"{wall:.2f}"}])
+        diagnostics = [{**labels, "name": key, "value": f"{value:.6g}"} for key, value in averager.pop_means().items()]
+        if diagnostics:
+            append_rows(out, diagnostics, "diagnostics.csv")
         print(f"[{spec.run_id}] step {step:>8d}  return {mean_return:9.2f}  wall {wall:8.1f}s", flush=True)
 
     class RecordEvaluation(BaseCallback):
@@ -148,7 +165,7 @@ def execute_run(spec: RunSpec, out_dir: str) -> dict[str, object]:
         verbose=0,
     )
     learn_start = time.perf_counter()
-    model.learn(spec.n_timesteps, callback=evaluation)
+    model.learn(spec.n_timesteps, callback=CallbackList([averager, evaluation]))
     learn_wall = time.perf_counter() - learn_start
     summary = {
         **asdict(spec),

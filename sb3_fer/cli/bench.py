@@ -28,7 +28,13 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     )
     parser.add_argument("--algo", choices=["sac", "td3", "ddpg"], default="sac")
     parser.add_argument("--env", nargs="+", required=True, metavar="ID")
-    parser.add_argument("--buffers", nargs="+", default=["uniform", "per", "fer"], metavar="NAME")
+    parser.add_argument(
+        "--buffers",
+        nargs="+",
+        default=["uniform", "per", "fer"],
+        metavar="NAME",
+        help="buffers or SAC-FER variants (fer-paper, fer-window, ...; see docs) to compare",
+    )
     parser.add_argument("--seeds", type=int, default=3, help="seeds 0..K-1 (default 3)")
     parser.add_argument("-n", "--n-timesteps", type=int, required=True, help="env steps per run")
     parser.add_argument("--eval-freq", type=int, default=5000, help="env steps between evaluations")
@@ -45,10 +51,14 @@ def run(args: argparse.Namespace) -> int:
     from sb3_fer.buffers import buffer_names
     from sb3_fer.envs import ensure_registered
     from sb3_fer.zoo import load_hyperparams
+    from sb3_fer.zoo.variants import get_variant, variant_names
 
     for name in args.buffers:
-        if name not in buffer_names():
-            raise UserError(f"unknown buffer {name!r}; choose from {', '.join(buffer_names())}")
+        if name not in buffer_names() and get_variant(name) is None:
+            raise UserError(
+                f"unknown buffer {name!r}; choose from {', '.join(buffer_names())} "
+                f"or the SAC-FER variants {', '.join(variant_names())}"
+            )
     for env_id in args.env:
         ensure_registered(env_id)
         load_hyperparams(args.algo, env_id, args.conf)

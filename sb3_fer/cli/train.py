@@ -22,6 +22,7 @@ from sb3_fer.algorithms import ALGOS
 from sb3_fer.buffers import buffer_names, get_buffer_class
 from sb3_fer.envs import ensure_registered
 from sb3_fer.zoo.hyperparams import SB3_FER_ONLY_KEYS, RunConfig, load_hyperparams, parse_hyperparams, parse_override
+from sb3_fer.zoo.variants import get_variant, variant_names
 
 PARAMS_HELP = (
     'override hyperparameters, e.g. learning_starts:100 policy_kwargs:"dict(net_arch=[64])" '
@@ -66,8 +67,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--buffer",
         metavar="NAME",
-        help=f"replay buffer ({', '.join(buffer_names())}); default: the entry's. A buffer other than the "
-        "entry's drops the entry's replay_buffer_kwargs",
+        help=f"replay buffer ({', '.join(buffer_names())}) or SAC-FER variant ({', '.join(variant_names())}); "
+        "default: the entry's. A buffer other than the entry's drops the entry's replay_buffer_kwargs",
     )
     parser.add_argument("-n", "--n-timesteps", type=int, help="training steps (default: the entry's n_timesteps)")
     parser.add_argument("--eval-freq", type=int, default=10_000, help="evaluate every K steps; <= 0 disables (10000)")
@@ -110,12 +111,18 @@ def resolve_config(
     entry = load_hyperparams(algo, env_id, conf)
     overrides = dict(parse_override(item) for item in params)
     buffer = buffer or overrides.pop("replay_buffer_class", None)
+    variant = get_variant(buffer) if buffer is not None else None
+    if variant is not None:
+        buffer = variant.buffer
     if buffer is not None:
         get_buffer_class(buffer)  # unknown names fail here, before anything is built
         if buffer.lower() != parse_hyperparams(entry).buffer:
             entry.pop("replay_buffer_kwargs", None)  # they were meant for the entry's own buffer
         entry["replay_buffer_class"] = buffer.lower()
     config = parse_hyperparams(entry, overrides)
+    if variant is not None:  # on top of the entry, under -params
+        config.buffer_kwargs.update({k: v for k, v in variant.buffer_kwargs.items() if k not in overrides})
+        config.model_kwargs.update({k: v for k, v in variant.model_kwargs.items() if k not in overrides})
     algo_args = constructor_parameters(ALGOS[algo])
     base_buffer_args = constructor_parameters(ReplayBuffer)
     buffer_args = constructor_parameters(get_buffer_class(config.buffer)) - base_buffer_args

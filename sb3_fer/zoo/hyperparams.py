@@ -17,6 +17,8 @@ from typing import Any
 
 import yaml
 
+from sb3_fer.zoo.variants import get_variant
+
 HYPERPARAMS_DIR = Path(__file__).parent / "hyperparams"
 
 # Keys the zoo handles itself rather than passing to the algorithm's constructor.
@@ -116,7 +118,16 @@ class RunConfig:
     model_kwargs: dict[str, Any] = field(default_factory=dict)
 
     def with_buffer(self, name: str) -> RunConfig:
-        """The same config with another buffer; the entry's buffer kwargs apply only to its own buffer."""
+        """The same config with another buffer or SAC-FER variant (``sb3_fer.zoo.variants``).
+
+        The entry's buffer kwargs apply only to its own buffer; a variant then overrides the keys it names.
+        """
+        variant = get_variant(name)
+        if variant is not None:
+            config = self.with_buffer(variant.buffer)
+            config.buffer_kwargs.update(variant.buffer_kwargs)
+            config.model_kwargs.update(variant.model_kwargs)
+            return config
         if name == self.buffer:
             return copy.deepcopy(self)
         return dataclasses.replace(copy.deepcopy(self), buffer=name, buffer_kwargs={})

@@ -1,0 +1,54 @@
+"""Named variants of SAC-FER: which of the paper's three parts (window, eq. 17, eq. 18) are on.
+
+A variant is used wherever a buffer name is (``sb3-fer train --buffer``, ``sb3-fer bench --buffers``):
+it selects its buffer and overrides only the keys it names, on top of the entry's own values (so
+``beta1`` comes from the entry unless the variant fixes it). ``fer-paper`` is the paper's method and
+equals the package's ``fer`` entries as shipped; the others are the ablation arms of
+``docs/sac-fer-variants.md``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+
+@dataclass(frozen=True)
+class Variant:
+    """A buffer plus the buffer and algorithm arguments that define one SAC-FER variant."""
+
+    buffer: str
+    description: str
+    buffer_kwargs: dict[str, Any] = field(default_factory=dict)
+    model_kwargs: dict[str, Any] = field(default_factory=dict)
+
+
+VARIANTS: dict[str, Variant] = {
+    "fer-paper": Variant(
+        "fer",
+        "the paper's SAC-FER: window, eq. 17 local adjustment fed by the batch mean KL, eq. 18 KL term",
+        {"d_kl_mid": 1.0},
+        {"kl_coef": 1.0, "d_kl_max": 5.0},
+    ),
+    "fer-window": Variant("fer", "the FER window only (general sizing)", {"d_kl_mid": None}, {"kl_coef": 0.0}),
+    "fer-eq17": Variant("fer", "window + eq. 17 local adjustment, no KL term", {"d_kl_mid": 1.0}, {"kl_coef": 0.0}),
+    "fer-eq18": Variant(
+        "fer", "window + eq. 18 KL term, no local adjustment", {"d_kl_mid": None}, {"kl_coef": 1.0, "d_kl_max": 5.0}
+    ),
+    "fer-window-narrow": Variant(
+        "fer",
+        "window only, beta1 fixed at 1/9 (the width eq. 17 pins the paper's method to)",
+        {"d_kl_mid": None, "beta1": 1.0 / 9.0},
+        {"kl_coef": 0.0},
+    ),
+}
+
+
+def variant_names() -> list[str]:
+    """Names of the variants, in definition order."""
+    return list(VARIANTS)
+
+
+def get_variant(name: str) -> Variant | None:
+    """The variant called ``name``, or None when ``name`` is not a variant (e.g. a plain buffer name)."""
+    return VARIANTS.get(name.lower()) if isinstance(name, str) else None
