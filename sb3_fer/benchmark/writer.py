@@ -1,9 +1,10 @@
-"""Writing a benchmark report to disk: ``summary.md``, ``curves_<env>.png`` and the CSV tables.
+"""Writing a benchmark report to disk: ``summary.md``, ``curves_<env>.png``, ``diagnostics_<env>.png``, CSV tables.
 
 :func:`write_report` chains the steps of ``sb3-fer report``: load and deduplicate the ``results.csv`` files
 (:mod:`sb3_fer.benchmark.results`), compute the tables (:mod:`sb3_fer.benchmark.report`), draw the curves
-(:mod:`sb3_fer.benchmark.plots`), render the markdown (:mod:`sb3_fer.benchmark.markdown`) and write them all
-into one output folder.
+(:mod:`sb3_fer.benchmark.plots`) and, where the directories have ``diagnostics.csv``, the training
+diagnostics (:mod:`sb3_fer.benchmark.diagnostics_plots`), render the markdown
+(:mod:`sb3_fer.benchmark.markdown`) and write them all into one output folder.
 """
 
 from __future__ import annotations
@@ -11,9 +12,10 @@ from __future__ import annotations
 from collections.abc import Sequence
 from pathlib import Path
 
+from sb3_fer.benchmark.diagnostics_plots import load_diagnostics, plot_diagnostics
 from sb3_fer.benchmark.markdown import render_markdown
 from sb3_fer.benchmark.plots import plot_learning_curves
-from sb3_fer.benchmark.report import Report, ReportConfig, build_report
+from sb3_fer.benchmark.report import Report, ReportConfig, build_report, method_order
 from sb3_fer.benchmark.results import ResultsError, load_results
 
 
@@ -48,5 +50,12 @@ def write_report(
     report.efficiency.to_csv(out_dir / "sample_efficiency.csv", index=False)
     report.aggregate.to_csv(out_dir / "aggregate.csv", index=False)
     markdown = render_markdown(report, figures)
+    diagnostics = load_diagnostics(directories)
+    methods = method_order(report.results["method"], report.config.baseline)
+    diagnostic_figures = plot_diagnostics(report.results, diagnostics, methods, out_dir)
+    if diagnostic_figures:
+        markdown += "\n## Training diagnostics\n\n" + "".join(
+            f"![{env} diagnostics]({path.name})\n\n" for env, path in diagnostic_figures.items()
+        )
     (out_dir / "summary.md").write_text(markdown, encoding="utf-8")
     return markdown, report

@@ -1,0 +1,116 @@
+"""SAC-FER variants: each builds what it names, the paper preset is today's default, diagnostics in range."""
+
+import csv
+
+import pytest
+import torch as th
+
+from sb3_fer.benchmark.diagnostics_plots import load_diagnostics
+from sb3_fer.benchmark.writer import write_report
+from sb3_fer.cli.main import main
+from sb3_fer.cli.train import resolve_config
+from sb3_fer.zoo import load_hyperparams, parse_hyperparams
+from sb3_fer.zoo.builder import build_model, make_env_pair
+from sb3_fer.zoo.variants import VARIANTS
+
+TINY = {"n_timesteps": 300, "learning_starts": 64, "batch_size": 32, "buffer_size": 1000}
+TINY_POLICY = {"net_arch": [16]}
+
+# What each variant must put into the model and the buffer: (kl_coef, d_kl_max, d_kl_mid, beta1).
+EXPECTED = {
+    "fer-paper": (1.0, 5.0, 1.0, 1 / 3),
+    "fer-window": (0.0, 5.0, None, 1 / 3),
+    "fer-eq17": (0.0, 5.0, 1.0, 1 / 3),
+    "fer-eq18": (1.0, 5.0, None, 1 / 3),
+    "fer-window-narrow": (0.0, 5.0, None, 1 / 9),
+}
+
+
+def pendulum_config(buffer: str):
+    config = parse_hyperparams(load_hyperparams("sac", "Pendulum-v1"), TINY).with_buffer(buffer)
+    config.model_kwargs["policy_kwargs"] = dict(TINY_POLICY)
+    return config
+
+
+def build(buffer: str, seed: int = 0):
+    config = pendulum_config(buffer)
+    env, _ = make_env_pair("Pendulum-v1", config, seed, with_eval=False)
+    return build_model("sac", env, config, seed=seed, device="cpu")
+
+
+def test_every_variant_is_listed():
+    assert set(EXPECTED) == set(VARIANTS)
+
+
+@pytest.mark.parametrize("name", sorted(EXPECTED))
+def test_variant_builds_the_configuration_it_names(name):
+    kl_coef, d_kl_max, d_kl_mid, beta1 = EXPECTED[name]
+    model = build(name)
+    buffer = model.replay_buffer
+    assert type(buffer).__name__ == "FERReplayBuffer"
+    assert (model.kl_coef, model.d_kl_max) == (kl_coef, d_kl_max)
+    assert buffer.window.d_kl_mid == d_kl_mid
+    assert buffer.beta1 == pytest.approx(beta1)
+    # The same through the train/tune path, and -params still wins over the variant.
+    config = resolve_config("sac", "Pendulum-v1", buffer=name, params=["kl_coef:0.25", "beta1:0.5"])
+    assert config.buffer == "fer" and config.model_kwargs["kl_coef"] == 0.25
+    assert config.buffer_kwargs["beta1"] == 0.5 and config.buffer_kwargs["d_kl_mid"] == d_kl_mid
+
+
+def test_paper_variant_is_bit_identical_to_the_default_entry():
+    runs = []
+    for name in ("fer", "fer-paper"):  # built and trained one after the other: SB3 seeds globally
+        model = build(name, seed=5)
+        model.learn(300)
+        runs.append(model)
+    default, paper = runs
+    for (key, p), q in zip(default.policy.state_dict().items(), paper.policy.state_dict().values()):
+        assert th.equal(p, q), key
+    assert default.replay_buffer.sigma == paper.replay_buffer.sigma
+
+
+def test_diagnostics_are_logged_and_in_range():
+    model = build("fer-paper", seed=1)
+    model.learn(300)
+    values = model.logger.name_to_value
+    keys = ("fer/sigma_over_n", "fer/kl_mean", "fer/kl_median", "fer/kl_clamped_fraction", "fer/log_std_mean")
+    assert set(keys) <= set(values)
+    window = model.replay_buffer.window
+    low, high = window.ratio_bounds
+    assert window.beta1 * low - 1e-12 <= values["fer/sigma_over_n"] <= window.beta1 * high + 1e-12
+    assert 0.0 <= values["fer/kl_clamped_fraction"] <= 1.0
+    assert values["fer/kl_median"] >= 0.0 and values["fer/kl_mean"] >= 0.0
+    assert -20.0 <= values["fer/log_std_mean"] <= 2.0  # SB3's LOG_STD_MIN/MAX clamp
+
+
+def test_bench_records_diagnostics_per_evaluation_and_report_draws_them(tmp_path):
+    conf = tmp_path / "tiny.yml"
+    conf.write_text(
+        "Pendulum-v1:\n  n_timesteps: 300\n  policy: MlpPolicy\n  learning_starts: 64\n  batch_size: 32\n"
+        "  buffer_size: 1000\n  policy_kwargs: 'dict(net_arch=[16])'\n  replay_buffer_class: fer\n"
+        "  replay_buffer_kwargs: 'dict(beta1=1/3, d_kl_mid=1.0)'\n  kl_coef: 1.0\n  d_kl_max: 5.0\n"
+    )
+    out = tmp_path / "out"
+    argv = ["bench", "--env", "Pendulum-v1", "--buffers", "uniform", "fer-eq17", "--seeds", "1", "-n", "300"]
+    assert main([*argv, "--eval-freq", "150", "--eval-episodes", "1", "-conf", str(conf), "-o", str(out)]) == 0
+    with open(out / "diagnostics.csv", newline="") as stream:
+        rows = list(csv.DictReader(stream))
+    by_buffer = {buffer: {r["name"] for r in rows if r["buffer"] == buffer} for buffer in ("uniform", "fer-eq17")}
+    assert "train/ent_coef" in by_buffer["uniform"] and not any(k.startswith("fer/") for k in by_buffer["uniform"])
+    assert {"fer/sigma_over_n", "fer/kl_median", "fer/kl_clamped_fraction"} <= by_buffer["fer-eq17"]
+    assert {r["step"] for r in rows} == {"150", "300"}  # one row per evaluation after training started
+    sigma = [float(r["value"]) for r in rows if r["name"] == "fer/sigma_over_n"]
+    assert all(1 / 9 - 1e-9 <= s <= 1.0 + 1e-9 for s in sigma)
+
+    # Resuming drops the diagnostics of an interrupted run together with its results.
+    (out / "runs" / "Pendulum-v1__sac__fer-eq17__seed0.json").unlink()
+    from sb3_fer.benchmark.runner import prune_unfinished_rows
+
+    prune_unfinished_rows(out)
+    assert set(load_diagnostics([out])["buffer"]) == {"uniform"}
+    assert main([*argv, "--eval-freq", "150", "--eval-episodes", "1", "-conf", str(conf), "-o", str(out)]) == 0
+    assert len(load_diagnostics([out])) == len(rows)
+
+    markdown, _ = write_report([out], tmp_path / "report")
+    assert (tmp_path / "report" / "diagnostics_Pendulum-v1.png").stat().st_size > 10_000
+    assert "diagnostics_Pendulum-v1.png" in markdown
