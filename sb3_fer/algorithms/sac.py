@@ -3,22 +3,21 @@
 from __future__ import annotations
 
 import math
+from collections import defaultdict
 from typing import Any
 
 import numpy as np
 import torch as th
-import torch.nn.functional as F
 from stable_baselines3 import SAC as StockSAC
 from stable_baselines3.common.buffers import ReplayBuffer
 from stable_baselines3.common.utils import polyak_update
 
 from sb3_fer.algorithms.kl import diagonal_gaussian_kl, kl_distance_term
-from sb3_fer.algorithms.prioritized import anneal_beta, is_prioritized, weighted_critic_loss
-from sb3_fer.algorithms.window_logging import record_window
+from sb3_fer.algorithms.replay_hooks import ReplayHooks
 from sb3_fer.buffers.fer import FERDictReplayBuffer, FERReplayBuffer
 
 
-class SAC(StockSAC):
+class SAC(ReplayHooks, StockSAC):
     """``stable_baselines3.SAC`` that knows FER and PER buffers; with any other buffer it *is* stock SAC.
 
     With a ``FERReplayBuffer`` it stores the actor's pre-tanh Gaussian for every collected transition,
@@ -80,49 +79,29 @@ class SAC(StockSAC):
         super()._store_transition(replay_buffer, buffer_action, *args)
 
     def train(self, gradient_steps: int, batch_size: int = 64) -> None:
-        prioritized, focused = is_prioritized(self.replay_buffer), self._uses_kl
-        if not (prioritized or focused):
-            super().train(gradient_steps, batch_size)
-            record_window(self.logger, self.replay_buffer)
-            return
-        # From here on: SB3 2.9.2 SAC.train, with the PER weights/priorities and the eq. 18 term added.
+        # SB3's SAC.train (2.7 to 2.9.2 alike), step by step; our additions are the ReplayHooks and eq. 18.
         self.policy.set_training_mode(True)
         optimizers = [self.actor.optimizer, self.critic.optimizer]
         if self.ent_coef_optimizer is not None:
             optimizers += [self.ent_coef_optimizer]
         self._update_learning_rate(optimizers)
-        if prioritized:
-            anneal_beta(self.replay_buffer, self._current_progress_remaining)
+        self._start_updates()
 
-        ent_coef_losses, ent_coefs, actor_losses, critic_losses, kl_terms = [], [], [], [], []
-        kl_stats: list[dict[str, float]] = []
+        metrics: dict[str, list[float]] = defaultdict(list)
         for gradient_step in range(gradient_steps):
             replay_data = self.replay_buffer.sample(batch_size, env=self._vec_normalize_env)  # type: ignore[union-attr]
             discounts = replay_data.discounts if replay_data.discounts is not None else self.gamma
             if self.use_sde:
                 self.actor.reset_noise()
 
-            # Current policy on the sampled states: its Gaussian (for the KL) and a reparametrised action.
+            # Current policy on the sampled states: its Gaussian (for eq. 18) and a reparametrised action.
             mean, log_std, dist_kwargs = self.actor.get_action_dist_params(replay_data.observations)
             actions_pi, log_prob = self.actor.action_dist.log_prob_from_params(mean, log_std, **dist_kwargs)
             log_prob = log_prob.reshape(-1, 1)
 
-            # Entropy temperature alpha.
-            ent_coef_loss = None
-            if self.ent_coef_optimizer is not None and self.log_ent_coef is not None:
-                ent_coef = th.exp(self.log_ent_coef.detach())
-                assert isinstance(self.target_entropy, float)
-                ent_coef_loss = -(self.log_ent_coef * (log_prob + self.target_entropy).detach()).mean()
-                ent_coef_losses.append(ent_coef_loss.item())
-            else:
-                ent_coef = self.ent_coef_tensor
-            ent_coefs.append(ent_coef.item())
-            if ent_coef_loss is not None and self.ent_coef_optimizer is not None:
-                self.ent_coef_optimizer.zero_grad()
-                ent_coef_loss.backward()
-                self.ent_coef_optimizer.step()
+            ent_coef = self._entropy_step(log_prob, metrics)
 
-            # Critic: soft Bellman target, J_Q.
+            # Critic, J_Q: soft Bellman target from the target critics and the current policy.
             with th.no_grad():
                 next_actions, next_log_prob = self.actor.action_log_prob(replay_data.next_observations)
                 next_q_values = th.cat(self.critic_target(replay_data.next_observations, next_actions), dim=1)
@@ -130,35 +109,17 @@ class SAC(StockSAC):
                 next_q_values = next_q_values - ent_coef * next_log_prob.reshape(-1, 1)
                 target_q_values = replay_data.rewards + (1 - replay_data.dones) * discounts * next_q_values
             current_q_values = self.critic(replay_data.observations, replay_data.actions)
-            if prioritized:
-                # SPEC 6: IS-weighted loss; 0.5 as in SB3's SAC critic loss.
-                weighted_loss, td_errors = weighted_critic_loss(current_q_values, target_q_values, replay_data.weights)
-                critic_loss = 0.5 * weighted_loss
-            else:
-                critic_loss = 0.5 * sum(F.mse_loss(current_q, target_q_values) for current_q in current_q_values)
-            critic_losses.append(critic_loss.item())
+            critic_loss, td_errors = self._critic_loss(current_q_values, target_q_values, replay_data)
+            critic_loss = 0.5 * critic_loss
+            metrics["train/critic_loss"].append(critic_loss.item())
             self.critic.optimizer.zero_grad()
             critic_loss.backward()
             self.critic.optimizer.step()
-            if prioritized:
-                self.replay_buffer.update_priorities(replay_data.indices, td_errors)
+            self._after_critic_step(replay_data, td_errors)
 
-            # Actor, eq. 18: alpha log pi(a~|s) - min_i Q_i(s, a~) - kl_coef * min(D_KL(pi || pi_old), D_max).
-            q_values_pi = th.cat(self.critic(replay_data.observations, actions_pi), dim=1)
-            min_qf_pi, _ = th.min(q_values_pi, dim=1, keepdim=True)
-            per_sample_loss = ent_coef * log_prob - min_qf_pi
-            if focused:
-                kl = diagonal_gaussian_kl(mean, log_std, replay_data.behaviour_mean, replay_data.behaviour_log_std)
-                batch_kl = max(kl.mean().item(), 0.0)  # float rounding can take a zero KL below 0
-                self.replay_buffer.report_kl(batch_kl)  # eq. 17 sizes the next window from it
-                kl_stats.append(_kl_statistics(kl.detach(), batch_kl, log_std.detach(), self.d_kl_max))
-                if self.kl_coef > 0:
-                    # Clamp per sample, then average: no gradient pushes a sample past D_max.
-                    kl_term = kl_distance_term(kl, self.kl_coef, self.d_kl_max)
-                    per_sample_loss = per_sample_loss - kl_term
-                    kl_terms.append(kl_term.mean().item())
-            actor_loss = per_sample_loss.mean()
-            actor_losses.append(actor_loss.item())
+            # Actor, J_pi (eq. 18 with a FER buffer).
+            actor_loss = self._actor_loss(replay_data, mean, log_std, actions_pi, log_prob, ent_coef, metrics)
+            metrics["train/actor_loss"].append(actor_loss.item())
             self.actor.optimizer.zero_grad()
             actor_loss.backward()
             self.actor.optimizer.step()
@@ -169,18 +130,58 @@ class SAC(StockSAC):
 
         self._n_updates += gradient_steps
         self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
-        self.logger.record("train/ent_coef", np.mean(ent_coefs))
-        self.logger.record("train/actor_loss", np.mean(actor_losses))
-        self.logger.record("train/critic_loss", np.mean(critic_losses))
-        if len(ent_coef_losses) > 0:
-            self.logger.record("train/ent_coef_loss", np.mean(ent_coef_losses))
-        for key in kl_stats[0] if kl_stats else ():
-            self.logger.record(key, np.mean([stats[key] for stats in kl_stats]))
-        if kl_terms:
-            self.logger.record("fer/kl_term", np.mean(kl_terms))
-        if prioritized:
-            self.logger.record("per/beta", self.replay_buffer.beta)
-        record_window(self.logger, self.replay_buffer)
+        for key, values in metrics.items():
+            self.logger.record(key, np.mean(values))
+        self._record_replay()
+
+    def _entropy_step(self, log_prob: th.Tensor, metrics: dict[str, list[float]]) -> th.Tensor:
+        """One step of the temperature alpha (when it is learnt); returns the alpha to use, detached."""
+        ent_coef_loss = None
+        if self.ent_coef_optimizer is not None and self.log_ent_coef is not None:
+            ent_coef = th.exp(self.log_ent_coef.detach())
+            assert isinstance(self.target_entropy, float)
+            ent_coef_loss = -(self.log_ent_coef * (log_prob + self.target_entropy).detach()).mean()
+            metrics["train/ent_coef_loss"].append(ent_coef_loss.item())
+        else:
+            ent_coef = self.ent_coef_tensor
+        metrics["train/ent_coef"].append(ent_coef.item())
+        if ent_coef_loss is not None and self.ent_coef_optimizer is not None:
+            self.ent_coef_optimizer.zero_grad()
+            ent_coef_loss.backward()
+            self.ent_coef_optimizer.step()
+        return ent_coef
+
+    def _actor_loss(
+        self,
+        replay_data: Any,
+        mean: th.Tensor,
+        log_std: th.Tensor,
+        actions_pi: th.Tensor,
+        log_prob: th.Tensor,
+        ent_coef: th.Tensor,
+        metrics: dict[str, list[float]],
+    ) -> th.Tensor:
+        """Eq. 18: ``mean(alpha log pi(a~|s) - min_i Q_i(s, a~) - kl_coef * min(KL(pi || pi_old), D_max))``.
+
+        Without a FER buffer storing the behaviour policy the KL part is absent: SAC's own ``J_pi``.
+        With one, the batch mean KL is also reported to the buffer, which sizes its next window
+        from it (eq. 17).
+        """
+        q_values_pi = th.cat(self.critic(replay_data.observations, actions_pi), dim=1)
+        min_qf_pi, _ = th.min(q_values_pi, dim=1, keepdim=True)
+        per_sample_loss = ent_coef * log_prob - min_qf_pi
+        if self._uses_kl:
+            kl = diagonal_gaussian_kl(mean, log_std, replay_data.behaviour_mean, replay_data.behaviour_log_std)
+            batch_kl = max(kl.mean().item(), 0.0)  # float rounding can take a zero KL below 0
+            self.replay_buffer.report_kl(batch_kl)
+            for key, value in _kl_statistics(kl.detach(), batch_kl, log_std.detach(), self.d_kl_max).items():
+                metrics[key].append(value)
+            if self.kl_coef > 0:
+                # Clamped per sample, then averaged: no gradient pushes a sample past D_max.
+                kl_term = kl_distance_term(kl, self.kl_coef, self.d_kl_max)
+                per_sample_loss = per_sample_loss - kl_term
+                metrics["fer/kl_term"].append(kl_term.mean().item())
+        return per_sample_loss.mean()
 
 
 def _kl_statistics(kl: th.Tensor, kl_mean: float, log_std: th.Tensor, d_kl_max: float) -> dict[str, float]:

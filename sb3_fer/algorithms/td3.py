@@ -7,27 +7,23 @@ import torch as th
 from stable_baselines3 import TD3 as StockTD3
 from stable_baselines3.common.utils import polyak_update
 
-from sb3_fer.algorithms.prioritized import anneal_beta, is_prioritized, weighted_critic_loss
-from sb3_fer.algorithms.window_logging import record_window
+from sb3_fer.algorithms.replay_hooks import ReplayHooks
 
 
-class TD3(StockTD3):
+class TD3(ReplayHooks, StockTD3):
     """``stable_baselines3.TD3``; with a prioritized buffer its critic loss is IS-weighted (SPEC section 6).
 
     With a prioritized buffer (``PERReplayBuffer``) the critic loss is weighted per sample by the IS
     weights, ``mean_i |Q_i - y|`` is fed back as the new priorities, and ``beta`` anneals linearly to 1
-    over the run. With any other buffer, FER included, ``train()`` is the stock one. Same constructor.
+    over the run. With any other buffer, FER included, ``train()`` does exactly what stock TD3's does
+    (tested bit for bit). Same constructor.
     """
 
     def train(self, gradient_steps: int, batch_size: int = 100) -> None:
-        if not is_prioritized(self.replay_buffer):
-            super().train(gradient_steps, batch_size)
-            record_window(self.logger, self.replay_buffer)
-            return
-        # From here on: SB3 2.9.2 TD3.train, with the IS weights and priority updates added.
+        # SB3's TD3.train (2.7 to 2.9.2 alike), step by step; our additions are the ReplayHooks.
         self.policy.set_training_mode(True)
         self._update_learning_rate([self.actor.optimizer, self.critic.optimizer])
-        anneal_beta(self.replay_buffer, self._current_progress_remaining)
+        self._start_updates()
 
         actor_losses, critic_losses = [], []
         for _ in range(gradient_steps):
@@ -44,18 +40,17 @@ class TD3(StockTD3):
                 next_q_values, _ = th.min(next_q_values, dim=1, keepdim=True)
                 target_q_values = replay_data.rewards + (1 - replay_data.dones) * discounts * next_q_values
             current_q_values = self.critic(replay_data.observations, replay_data.actions)
-            critic_loss, td_errors = weighted_critic_loss(current_q_values, target_q_values, replay_data.weights)
+            critic_loss, td_errors = self._critic_loss(current_q_values, target_q_values, replay_data)
             critic_losses.append(critic_loss.item())
             self.critic.optimizer.zero_grad()
             critic_loss.backward()
             self.critic.optimizer.step()
-            self.replay_buffer.update_priorities(replay_data.indices, td_errors)
+            self._after_critic_step(replay_data, td_errors)
 
-            # Delayed policy updates, as in stock TD3.
+            # Actor: deterministic policy gradient through Q_1, every policy_delay critic steps.
             if self._n_updates % self.policy_delay == 0:
-                actor_loss = -self.critic.q1_forward(
-                    replay_data.observations, self.actor(replay_data.observations)
-                ).mean()
+                actions_pi = self.actor(replay_data.observations)
+                actor_loss = -self.critic.q1_forward(replay_data.observations, actions_pi).mean()
                 actor_losses.append(actor_loss.item())
                 self.actor.optimizer.zero_grad()
                 actor_loss.backward()
@@ -69,4 +64,4 @@ class TD3(StockTD3):
         if len(actor_losses) > 0:
             self.logger.record("train/actor_loss", np.mean(actor_losses))
         self.logger.record("train/critic_loss", np.mean(critic_losses))
-        self.logger.record("per/beta", self.replay_buffer.beta)
+        self._record_replay()

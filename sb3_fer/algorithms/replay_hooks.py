@@ -1,0 +1,69 @@
+"""The hooks through which every sb3_fer algorithm's ``train()`` talks to its replay buffer.
+
+Each algorithm's ``train()`` (``sac.py``, ``td3.py``) is SB3's own update loop written out as named
+steps; what differs from SB3 goes through the four hooks of :class:`ReplayHooks`, so that with a
+buffer that offers nothing extra the loop does exactly what SB3's does (bit for bit; tested):
+
+- ``_start_updates``: anneal PER's ``beta`` (paper SPEC section 6) before a round of gradient steps.
+- ``_critic_loss(current_q_values, target_q_values, data)``: SB3's ``sum_i mse(Q_i, y)``, or the
+  IS-weighted ``sum_i mean(w (Q_i - y)^2)`` with a prioritized buffer, which also returns the new
+  priorities' TD errors ``mean_i |Q_i - y|``.
+- ``_after_critic_step(data, td_errors)``: feed those TD errors back (``update_priorities``).
+- ``_record_replay``: the buffer's scalars (``per/beta``, ``fer/sigma``, ...) for the logger.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import torch as th
+import torch.nn.functional as F
+
+from sb3_fer.algorithms.prioritized import anneal_beta, is_prioritized, weighted_critic_loss
+from sb3_fer.algorithms.window_logging import record_window
+
+
+class ReplayHooks:
+    """Mixin for SB3 off-policy algorithms; put it before the SB3 class in the bases."""
+
+    replay_buffer: Any
+    logger: Any
+    _current_progress_remaining: float
+
+    @property
+    def _prioritized(self) -> bool:
+        return is_prioritized(self.replay_buffer)
+
+    def _start_updates(self) -> None:
+        if self._prioritized:
+            anneal_beta(self.replay_buffer, self._current_progress_remaining)
+
+    def _critic_loss(
+        self, current_q_values: Sequence[th.Tensor], target_q_values: th.Tensor, replay_data: Any
+    ) -> tuple[th.Tensor, th.Tensor | None]:
+        """Critic loss summed over critics, and the TD errors to feed back (None without priorities).
+
+        Parameters
+        ----------
+        current_q_values : sequence of th.Tensor
+            One ``(batch, 1)`` tensor per critic.
+        target_q_values : th.Tensor
+            Shape ``(batch, 1)``, no gradient.
+        replay_data : NamedTuple
+            The sampled batch (``weights`` with a prioritized buffer).
+        """
+        if self._prioritized:
+            return weighted_critic_loss(current_q_values, target_q_values, replay_data.weights)
+        loss = sum(F.mse_loss(current_q, target_q_values) for current_q in current_q_values)
+        assert isinstance(loss, th.Tensor)
+        return loss, None
+
+    def _after_critic_step(self, replay_data: Any, td_errors: th.Tensor | None) -> None:
+        if td_errors is not None:
+            self.replay_buffer.update_priorities(replay_data.indices, td_errors)
+
+    def _record_replay(self) -> None:
+        if self._prioritized:
+            self.logger.record("per/beta", self.replay_buffer.beta)
+        record_window(self.logger, self.replay_buffer)
