@@ -8,9 +8,11 @@ import numpy as np
 import torch as th
 from gymnasium import spaces
 from stable_baselines3.common.buffers import DictReplayBuffer, ReplayBuffer
+from stable_baselines3.common.type_aliases import ReplayBufferSamples
 from stable_baselines3.common.vec_env import VecNormalize
 
 from sb3_fer.buffers.focused_window import FocusedWindow, truncated_half_normal_ages
+from sb3_fer.buffers.gather import flat_indices, gather_transitions, take_flat, to_tensor
 from sb3_fer.buffers.rows import check_not_empty, n_valid_rows, rows_from_ages
 
 
@@ -146,27 +148,15 @@ class FERReplayBuffer(_FocusedSampling, ReplayBuffer):
         self.behaviour_log_std[self.pos] = log_std
 
     def _get_samples(self, batch_inds: np.ndarray, env: VecNormalize | None = None) -> Any:
+        indices = flat_indices(self, batch_inds)
+        transitions = gather_transitions(self, indices, env)
         if self.behaviour_mean is None or self.behaviour_log_std is None:
-            return super()._get_samples(batch_inds, env=env)
-        # Follows SB3 2.9.2 ReplayBuffer._get_samples; it is repeated here only because the behaviour
-        # policy must be gathered with the same (row, env) pairs, and SB3 does not expose env_indices.
-        env_indices = np.random.randint(0, high=self.n_envs, size=(len(batch_inds),))
-        if self.optimize_memory_usage:
-            next_obs = self.observations[(batch_inds + 1) % self.buffer_size, env_indices, :]
-        else:
-            next_obs = self.next_observations[batch_inds, env_indices, :]
-        data = (
-            self._normalize_obs(self.observations[batch_inds, env_indices, :], env),
-            self.actions[batch_inds, env_indices, :],
-            self._normalize_obs(next_obs, env),
-            (self.dones[batch_inds, env_indices] * (1 - self.timeouts[batch_inds, env_indices])).reshape(-1, 1),
-            self._normalize_reward(self.rewards[batch_inds, env_indices].reshape(-1, 1), env),
-        )
+            return ReplayBufferSamples(*transitions)
         return FERReplayBufferSamples(
-            *map(self.to_torch, data),
+            *transitions,
             discounts=None,
-            behaviour_mean=self.to_torch(self.behaviour_mean[batch_inds, env_indices]),
-            behaviour_log_std=self.to_torch(self.behaviour_log_std[batch_inds, env_indices]),
+            behaviour_mean=to_tensor(self, take_flat(self, self.behaviour_mean, indices)),
+            behaviour_log_std=to_tensor(self, take_flat(self, self.behaviour_log_std, indices)),
         )
 
 

@@ -25,6 +25,7 @@ from gymnasium import spaces
 from stable_baselines3.common.buffers import ReplayBuffer
 from stable_baselines3.common.vec_env import VecNormalize
 
+from sb3_fer.buffers.gather import gather_transitions, to_tensor
 from sb3_fer.buffers.rows import check_not_empty
 from sb3_fer.buffers.sum_tree import SumTree
 
@@ -248,33 +249,11 @@ class PERReplayBuffer(ReplayBuffer):
     def _gather(
         self, leaves: np.ndarray, weights: np.ndarray, indices: np.ndarray, env: VecNormalize | None
     ) -> PrioritizedReplayBufferSamples:
-        # Follows SB3 2.9.2 ReplayBuffer._get_samples, with (row, env) = divmod(leaf, n_envs) taken
-        # through C-order flat views of the (buffer_size, n_envs, ...) arrays: one take per array.
-        n_leaves = self.tree.capacity
-        observations = self.observations.reshape(n_leaves, *self.obs_shape)
-        if self.optimize_memory_usage:
-            next_leaves = leaves + self.n_envs
-            next_leaves[next_leaves >= n_leaves] -= n_leaves  # row (row + 1) % buffer_size
-            next_obs = observations.take(next_leaves, axis=0)
-        else:
-            next_obs = self.next_observations.reshape(n_leaves, *self.obs_shape).take(leaves, axis=0)
-        dones = self.dones.reshape(-1).take(leaves)
-        dones *= 1 - self.timeouts.reshape(-1).take(leaves)
-        data = (
-            self._normalize_obs(observations.take(leaves, axis=0), env),
-            self.actions.reshape(n_leaves, self.action_dim).take(leaves, axis=0),
-            self._normalize_obs(next_obs, env),
-            dones.reshape(-1, 1),
-            self._normalize_reward(self.rewards.reshape(-1).take(leaves).reshape(-1, 1), env),
-            weights,
+        # A leaf is the flat index row * n_envs + env of sb3_fer.buffers.gather.
+        transitions = gather_transitions(self, leaves, env)
+        return PrioritizedReplayBufferSamples(
+            *transitions, discounts=None, weights=to_tensor(self, weights), indices=indices
         )
-        # Every array above is a fresh gather, so the tensors need not copy it again; on the CPU,
-        # from_numpy is the cheapest such view.
-        if self.device.type == "cpu":
-            tensors = [th.from_numpy(array) for array in data]
-        else:
-            tensors = [self.to_torch(array, copy=False) for array in data]
-        return PrioritizedReplayBufferSamples(*tensors[:5], discounts=None, weights=tensors[5], indices=indices)
 
     def update_priorities(self, indices: np.ndarray | th.Tensor, td_errors: np.ndarray | th.Tensor) -> None:
         """Set the priorities of sampled transitions to ``(|td_error| + eps) ** alpha``.

@@ -23,6 +23,7 @@ from gymnasium import spaces
 from stable_baselines3.common.buffers import ReplayBuffer, ReplayBufferSamples
 from stable_baselines3.common.vec_env import VecNormalize
 
+from sb3_fer.buffers.gather import FlatGather
 from sb3_fer.buffers.rows import check_not_empty, n_valid_rows, rows_from_ages
 
 AgeSampler = Callable[[int, int, np.random.Generator], np.ndarray]
@@ -86,7 +87,7 @@ def _reject_dict_space(buffer_class: str, observation_space: spaces.Space) -> No
         )
 
 
-class EREReplayBuffer(ReplayBuffer):
+class EREReplayBuffer(FlatGather, ReplayBuffer):
     """Emphasizing Recent Experience: the k-th of K updates samples uniformly from the newest ``c_k``.
 
     ``c_k = min(max(int(N * eta ** (k * 1000 / K)), c_min), N)`` with ``N`` the number of valid
@@ -197,7 +198,7 @@ class EREReplayBuffer(ReplayBuffer):
         return self._get_samples(rows_from_ages(self, ages), env=env)
 
 
-class CERReplayBuffer(ReplayBuffer):
+class CERReplayBuffer(FlatGather, ReplayBuffer):
     """Combined Experience Replay: ``batch_size - 1`` uniform draws plus the newest transition.
 
     The newest transition is taken from the newest row (``pos - 1``); with ``n_envs > 1`` that row holds

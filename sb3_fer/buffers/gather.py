@@ -1,0 +1,99 @@
+"""One gather for every buffer of the package: the transitions at given flat indices, as torch tensors.
+
+Memory layout
+-------------
+SB3 stores every field as a C-order ``(buffer_size, n_envs, ...)`` array. Its *flat index* (the PER
+sum tree's leaf) is ``row * n_envs + env``: a ``(buffer_size * n_envs, ...)`` reshape of each array
+is a view, so a batch is one ``take`` per field, where SB3's ``_get_samples`` indexes with two index
+arrays and then copies the result once more into a tensor.
+
+Contract
+--------
+Same fields, dtypes, shapes and values as SB3 2.9.2's ``ReplayBuffer._get_samples`` for the same
+``(row, env)`` pairs: ``next_observations`` from row ``row + 1`` under ``optimize_memory_usage``,
+``dones * (1 - timeouts)``, observations and rewards normalised by ``env`` (VecNormalize) at sample
+time, ``discounts=None``. On the CPU the tensors share memory with the freshly gathered arrays
+(``torch.from_numpy``), never with the buffer's storage.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import torch as th
+from stable_baselines3.common.buffers import ReplayBuffer
+from stable_baselines3.common.type_aliases import ReplayBufferSamples
+from stable_baselines3.common.vec_env import VecNormalize
+
+
+def flat_indices(buffer: ReplayBuffer, rows: np.ndarray) -> np.ndarray:
+    """``row * n_envs + env`` with the env column drawn uniformly, by the very draw SB3 makes.
+
+    Parameters
+    ----------
+    rows : np.ndarray
+        Shape ``(batch,)``, integer rows.
+    """
+    env_indices = np.random.randint(0, high=buffer.n_envs, size=(len(rows),))
+    return rows * buffer.n_envs + env_indices if buffer.n_envs > 1 else rows + env_indices
+
+
+def take_flat(buffer: ReplayBuffer, array: np.ndarray, indices: np.ndarray) -> np.ndarray:
+    """Rows ``indices`` of ``array`` viewed as ``(buffer_size * n_envs, ...)``; a fresh array."""
+    return array.reshape(buffer.buffer_size * buffer.n_envs, *array.shape[2:]).take(indices, axis=0)
+
+
+def gather_transitions(buffer: ReplayBuffer, indices: np.ndarray, env: VecNormalize | None = None) -> list[Any]:
+    """``[observations, actions, next_observations, dones, rewards]`` of the flat ``indices``, as tensors.
+
+    Parameters
+    ----------
+    buffer : ReplayBuffer
+        An SB3 replay buffer (array observations).
+    indices : np.ndarray
+        Shape ``(batch,)``, flat indices ``row * n_envs + env``.
+    env : VecNormalize, optional
+        Normalises observations and rewards, as in SB3.
+
+    Returns
+    -------
+    list of th.Tensor
+        Shapes ``(batch, *obs_shape)``, ``(batch, action_dim)``, ``(batch, *obs_shape)``, ``(batch, 1)``,
+        ``(batch, 1)``.
+    """
+    if buffer.optimize_memory_usage:
+        next_indices = indices + buffer.n_envs
+        next_indices[next_indices >= buffer.buffer_size * buffer.n_envs] -= buffer.buffer_size * buffer.n_envs
+        next_obs = take_flat(buffer, buffer.observations, next_indices)
+    else:
+        next_obs = take_flat(buffer, buffer.next_observations, indices)
+    dones = buffer.dones.reshape(-1).take(indices)
+    dones *= 1 - buffer.timeouts.reshape(-1).take(indices)
+    data = (
+        buffer._normalize_obs(take_flat(buffer, buffer.observations, indices), env),
+        take_flat(buffer, buffer.actions, indices),
+        buffer._normalize_obs(next_obs, env),
+        dones.reshape(-1, 1),
+        buffer._normalize_reward(buffer.rewards.reshape(-1).take(indices).reshape(-1, 1), env),
+    )
+    return [to_tensor(buffer, array) for array in data]
+
+
+def to_tensor(buffer: ReplayBuffer, array: np.ndarray) -> th.Tensor:
+    """A tensor of a freshly gathered ``array`` on the buffer's device, without a second copy on the CPU."""
+    if buffer.device.type == "cpu":
+        return th.from_numpy(np.ascontiguousarray(array))
+    return buffer.to_torch(array, copy=False)
+
+
+class FlatGather:
+    """Mixin for ``ReplayBuffer`` subclasses: ``_get_samples`` by :func:`gather_transitions`.
+
+    Put it before ``ReplayBuffer`` in the bases. The env column is drawn as SB3 draws it, so for a
+    fixed seed the batch is the one SB3's ``_get_samples`` would return, only gathered faster.
+    """
+
+    def _get_samples(self, batch_inds: np.ndarray, env: VecNormalize | None = None) -> ReplayBufferSamples:
+        buffer: Any = self
+        return ReplayBufferSamples(*gather_transitions(buffer, flat_indices(buffer, batch_inds), env))
