@@ -187,7 +187,9 @@ def test_empty_buffer_error(counter_spaces, buffer_class):
     ],
 )
 def test_bad_ere_arguments(counter_spaces, name, value):
-    with pytest.raises(ValueError, match=rf"{name}.*{re.escape(repr(value))}"):
+    # Wrong types (strings, bools) are TypeErrors, bad numbers ValueErrors; both name the value.
+    error = TypeError if isinstance(value, (str, bool)) else ValueError
+    with pytest.raises(error, match=rf"{name}.*{re.escape(repr(value))}"):
         EREReplayBuffer(10, *counter_spaces, **{name: value})
 
 

@@ -139,9 +139,11 @@ def test_build_matches_set(root_width):
 
 
 def test_bad_inputs_are_refused():
-    for capacity in (0, -3, 2.5, True):
+    for capacity in (0, -3, 2.5):
         with pytest.raises(ValueError, match="capacity"):
             SumTree(capacity)
+    with pytest.raises(TypeError, match="capacity"):
+        SumTree(True)
     for root_width in (0, 3, 6):
         with pytest.raises(ValueError, match="root_width"):
             SumTree(10, root_width=root_width)

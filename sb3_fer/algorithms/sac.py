@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from collections import defaultdict
 from typing import Any
 
@@ -15,6 +14,7 @@ from stable_baselines3.common.utils import polyak_update
 from sb3_fer.algorithms.kl import diagonal_gaussian_kl, kl_distance_term
 from sb3_fer.algorithms.replay_hooks import ReplayHooks
 from sb3_fer.buffers.fer import FERDictReplayBuffer, FERReplayBuffer
+from sb3_fer.validation import check_number
 
 
 class SAC(ReplayHooks, StockSAC):
@@ -37,12 +37,8 @@ class SAC(ReplayHooks, StockSAC):
     """
 
     def __init__(self, *args: Any, kl_coef: float = 1.0, d_kl_max: float = 5.0, **kwargs: Any) -> None:
-        if not (isinstance(kl_coef, (int, float)) and math.isfinite(kl_coef) and kl_coef >= 0):
-            raise ValueError(f"kl_coef must be a finite number >= 0, got {kl_coef!r}")
-        if not (isinstance(d_kl_max, (int, float)) and math.isfinite(d_kl_max) and d_kl_max > 0):
-            raise ValueError(f"d_kl_max must be a finite number > 0, got {d_kl_max!r}")
-        self.kl_coef = float(kl_coef)
-        self.d_kl_max = float(d_kl_max)
+        self.kl_coef = check_number("kl_coef", kl_coef, 0.0)
+        self.d_kl_max = check_number("d_kl_max", d_kl_max, 0.0, low_inclusive=False)
         super().__init__(*args, **kwargs)
 
     def _setup_model(self) -> None:

@@ -6,7 +6,6 @@ from typing import Any, NamedTuple
 
 import numpy as np
 import torch as th
-from gymnasium import spaces
 from stable_baselines3.common.buffers import DictReplayBuffer, ReplayBuffer
 from stable_baselines3.common.type_aliases import ReplayBufferSamples
 from stable_baselines3.common.vec_env import VecNormalize
@@ -14,6 +13,7 @@ from stable_baselines3.common.vec_env import VecNormalize
 from sb3_fer.buffers.focused_window import FocusedWindow, truncated_half_normal_ages
 from sb3_fer.buffers.gather import flat_indices, gather_transitions, take_flat, to_tensor
 from sb3_fer.buffers.rows import check_not_empty, n_valid_rows, rows_from_ages
+from sb3_fer.validation import check_buffer_arguments, check_int
 
 
 class FERReplayBufferSamples(NamedTuple):
@@ -66,6 +66,7 @@ class _FocusedSampling:
         Rows are drawn by age from the truncated half-normal window; the env column is drawn
         uniformly by SB3's ``_get_samples``, exactly as for uniform replay.
         """
+        batch_size = check_int("batch_size", batch_size, 1)
         n_rows = check_not_empty(self)  # type: ignore[arg-type]
         ages = truncated_half_normal_ages(n_rows, self.window.sigma(n_rows), batch_size)
         return self._get_samples(rows_from_ages(self, ages), env=env)  # type: ignore[attr-defined]
@@ -94,33 +95,16 @@ class FERReplayBuffer(_FocusedSampling, ReplayBuffer):
 
     def __init__(
         self,
-        buffer_size: int,
-        observation_space: spaces.Space,
-        action_space: spaces.Space,
-        device: th.device | str = "auto",
-        n_envs: int = 1,
-        optimize_memory_usage: bool = False,
-        handle_timeout_termination: bool = True,
+        *args: Any,
         beta1: float = 1.0 / 3.0,
         d_kl_mid: float | str | None = 1.0,
         ratio_bounds: tuple[float, float] = (1.0 / 3.0, 3.0),
         kl_smoothing: float = 0.05,
+        **kwargs: Any,
     ) -> None:
-        if isinstance(observation_space, spaces.Dict):
-            raise ValueError(
-                "observation_space is a Dict space: FERReplayBuffer stores array observations, "
-                "use sb3_fer.FERDictReplayBuffer for Dict observation spaces"
-            )
+        check_buffer_arguments("FERReplayBuffer", args, kwargs)
         self.window = FocusedWindow(beta1, d_kl_mid, ratio_bounds, kl_smoothing)
-        super().__init__(
-            buffer_size,
-            observation_space,
-            action_space,
-            device,
-            n_envs=n_envs,
-            optimize_memory_usage=optimize_memory_usage,
-            handle_timeout_termination=handle_timeout_termination,
-        )
+        super().__init__(*args, **kwargs)
         self.behaviour_mean: np.ndarray | None = None
         self.behaviour_log_std: np.ndarray | None = None
 
@@ -169,34 +153,17 @@ class FERDictReplayBuffer(_FocusedSampling, DictReplayBuffer):
 
     def __init__(
         self,
-        buffer_size: int,
-        observation_space: spaces.Space,
-        action_space: spaces.Space,
-        device: th.device | str = "auto",
-        n_envs: int = 1,
-        optimize_memory_usage: bool = False,
-        handle_timeout_termination: bool = True,
+        *args: Any,
         beta1: float = 1.0 / 3.0,
         d_kl_mid: float | str | None = 1.0,
         ratio_bounds: tuple[float, float] = (1.0 / 3.0, 3.0),
         kl_smoothing: float = 0.05,
+        **kwargs: Any,
     ) -> None:
-        if not isinstance(observation_space, spaces.Dict):
-            raise ValueError(
-                f"observation_space must be a gymnasium.spaces.Dict for FERDictReplayBuffer, got "
-                f"{observation_space!r}; use sb3_fer.FERReplayBuffer for array observations"
-            )
-        if optimize_memory_usage:
+        check_buffer_arguments("FERDictReplayBuffer", args, kwargs, dict_space=True)
+        if kwargs.get("optimize_memory_usage") or (len(args) > 5 and args[5]):
             raise ValueError("optimize_memory_usage=True is not supported by FERDictReplayBuffer (nor by SB3's)")
         self.window = FocusedWindow(beta1, d_kl_mid, ratio_bounds, kl_smoothing)
-        super().__init__(
-            buffer_size,
-            observation_space,
-            action_space,
-            device,
-            n_envs=n_envs,
-            optimize_memory_usage=optimize_memory_usage,
-            handle_timeout_termination=handle_timeout_termination,
-        )
+        super().__init__(*args, **kwargs)
 
     stores_behaviour_policy = False

@@ -18,6 +18,8 @@ import math
 import numpy as np
 from scipy.special import erfinv
 
+from sb3_fer.validation import check_int, check_number
+
 _SQRT2 = math.sqrt(2.0)
 
 
@@ -51,15 +53,6 @@ def truncated_half_normal_ages(n: int, sigma: float, size: int, rng: np.random.G
     return np.minimum(ages, n - 1, out=ages)
 
 
-def _check_positive_float(name: str, value: float) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
-        raise TypeError(f"{name} must be a positive float, got {value!r}")
-    value = float(value)
-    if not math.isfinite(value) or value <= 0.0:
-        raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
-    return value
-
-
 class FocusedWindow:
     """Standard deviation of the FER window, with the optional KL-driven local adjustment.
 
@@ -86,9 +79,9 @@ class FocusedWindow:
         kl_smoothing: float = 0.05,
         kl_window: int = 1000,
     ) -> None:
-        self.beta1 = _check_positive_float("beta1", beta1)
+        self.beta1 = check_number("beta1", beta1, 0.0, low_inclusive=False)
         if d_kl_mid is not None and d_kl_mid != "auto":
-            d_kl_mid = _check_positive_float("d_kl_mid", d_kl_mid)
+            d_kl_mid = check_number("d_kl_mid", d_kl_mid, 0.0, low_inclusive=False)
         self.d_kl_mid = d_kl_mid
         try:
             low, high = (float(bound) for bound in ratio_bounds)
@@ -97,12 +90,8 @@ class FocusedWindow:
         if not (0.0 < low <= 1.0 <= high < math.inf):
             raise ValueError(f"ratio_bounds must satisfy 0 < ratio_min <= 1 <= ratio_max < inf, got {ratio_bounds!r}")
         self.ratio_bounds = (low, high)
-        self.kl_smoothing = _check_positive_float("kl_smoothing", kl_smoothing)
-        if self.kl_smoothing > 1.0:
-            raise ValueError(f"kl_smoothing must be in (0, 1], got {kl_smoothing!r}")
-        if int(kl_window) != kl_window or kl_window < 1:
-            raise ValueError(f"kl_window must be a positive integer, got {kl_window!r}")
-        self.kl_window = int(kl_window)
+        self.kl_smoothing = check_number("kl_smoothing", kl_smoothing, 0.0, 1.0, low_inclusive=False)
+        self.kl_window = check_int("kl_window", kl_window, 1)
         self.kl: float | None = None  # smoothed batch KL, None until the first report
         self._recent_kls = np.empty(self.kl_window, dtype=np.float64)
         self._n_reports = 0
@@ -123,9 +112,7 @@ class FocusedWindow:
 
     def report_kl(self, batch_kl: float) -> None:
         """Record the mean ``KL(pi_current || pi_old)`` of one sampled batch."""
-        batch_kl = float(batch_kl)
-        if not math.isfinite(batch_kl) or batch_kl < 0.0:
-            raise ValueError(f"batch_kl must be a finite number >= 0, got {batch_kl!r}")
+        batch_kl = check_number("batch_kl", batch_kl, 0.0)
         self._recent_kls[self._n_reports % self.kl_window] = batch_kl
         self._n_reports += 1
         self.kl = batch_kl if self.kl is None else self.kl + self.kl_smoothing * (batch_kl - self.kl)

@@ -15,19 +15,18 @@ Invariants
 
 from __future__ import annotations
 
-import math
 import warnings
 from typing import Any, NamedTuple
 
 import numpy as np
 import torch as th
-from gymnasium import spaces
 from stable_baselines3.common.buffers import ReplayBuffer
 from stable_baselines3.common.vec_env import VecNormalize
 
 from sb3_fer.buffers.gather import gather_transitions, to_tensor
 from sb3_fer.buffers.rows import check_not_empty
 from sb3_fer.buffers.sum_tree import SumTree
+from sb3_fer.validation import check_buffer_arguments, check_int, check_number
 
 # Smallest priority stored: keeps a valid transition's leaf non-empty even if (|delta| + eps)^alpha
 # underflows, since an empty leaf means "cannot be sampled".
@@ -51,18 +50,6 @@ class PrioritizedReplayBufferSamples(NamedTuple):
     discounts: th.Tensor | None
     weights: th.Tensor
     indices: np.ndarray
-
-
-def _check_float(name: str, value: float, low: float, high: float = math.inf, low_inclusive: bool = True) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise TypeError(f"{name} must be a float, got {value!r}")
-    value = float(value)
-    above_low = value >= low if low_inclusive else value > low
-    if not (math.isfinite(value) and above_low and value <= high):
-        bracket = "[" if low_inclusive else "("
-        upper = f"{high:g}]" if math.isfinite(high) else "inf)"
-        raise ValueError(f"{name} must be a finite number in {bracket}{low:g}, {upper}, got {value!r}")
-    return value
 
 
 class PERReplayBuffer(ReplayBuffer):
@@ -97,33 +84,12 @@ class PERReplayBuffer(ReplayBuffer):
 
     warn_after_samples: int = 1000
 
-    def __init__(
-        self,
-        buffer_size: int,
-        observation_space: spaces.Space,
-        action_space: spaces.Space,
-        device: th.device | str = "auto",
-        n_envs: int = 1,
-        optimize_memory_usage: bool = False,
-        handle_timeout_termination: bool = True,
-        alpha: float = 0.6,
-        beta0: float = 0.4,
-        eps: float = 1e-6,
-    ) -> None:
-        if isinstance(observation_space, spaces.Dict):
-            raise ValueError("observation_space is a Dict space: PERReplayBuffer stores array observations only")
-        self.alpha = _check_float("alpha", alpha, 0.0)
-        self.beta0 = _check_float("beta0", beta0, 0.0, 1.0)
-        self.eps = _check_float("eps", eps, 0.0, low_inclusive=False)
-        super().__init__(
-            buffer_size,
-            observation_space,
-            action_space,
-            device,
-            n_envs=n_envs,
-            optimize_memory_usage=optimize_memory_usage,
-            handle_timeout_termination=handle_timeout_termination,
-        )
+    def __init__(self, *args: Any, alpha: float = 0.6, beta0: float = 0.4, eps: float = 1e-6, **kwargs: Any) -> None:
+        check_buffer_arguments("PERReplayBuffer", args, kwargs)
+        self.alpha = check_number("alpha", alpha, 0.0)
+        self.beta0 = check_number("beta0", beta0, 0.0, 1.0)
+        self.eps = check_number("eps", eps, 0.0, low_inclusive=False)
+        super().__init__(*args, **kwargs)
         self.beta = self.beta0
         self.max_priority = 1.0
         self.tree = SumTree(self.buffer_size * self.n_envs)
@@ -141,7 +107,7 @@ class PERReplayBuffer(ReplayBuffer):
 
     @beta.setter
     def beta(self, value: float) -> None:
-        self._beta = min(_check_float("beta", value, 0.0), 1.0)
+        self._beta = min(check_number("beta", value, 0.0), 1.0)
 
     def _row_leaves(self, row: int) -> np.ndarray:
         return row * self.n_envs + self._env_offsets
@@ -188,7 +154,7 @@ class PERReplayBuffer(ReplayBuffer):
             The priority (``> 0``); defaults to ``max_priority``.
         """
         if priority is not None:
-            priority = _check_float("priority", priority, 0.0, low_inclusive=False)
+            priority = check_number("priority", priority, 0.0, low_inclusive=False)
         priority = self.max_priority if priority is None else priority
         self.max_priority = max(self.max_priority, priority)
         row_priority = np.zeros(self.buffer_size)
@@ -217,6 +183,7 @@ class PERReplayBuffer(ReplayBuffer):
             The batch; ``weights[i] = (N * P(i)) ** -beta / max_j (N * P(j)) ** -beta`` over the ``N``
             valid transitions, which is ``(p_i / p_min) ** -beta``.
         """
+        batch_size = check_int("batch_size", batch_size, 1)
         check_not_empty(self)
         self._n_sample_calls += 1
         if not self._priorities_updated and not self._warned and self._n_sample_calls >= self.warn_after_samples:

@@ -12,19 +12,16 @@ The ``*_age_sampler`` factories are the same samplers for ``sb3_fer.diagnostics.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
-from numbers import Real
 from typing import Any, ClassVar
 
 import numpy as np
-import torch as th
-from gymnasium import spaces
 from stable_baselines3.common.buffers import ReplayBuffer, ReplayBufferSamples
 from stable_baselines3.common.vec_env import VecNormalize
 
 from sb3_fer.buffers.gather import FlatGather
 from sb3_fer.buffers.rows import check_not_empty, n_valid_rows, rows_from_ages
+from sb3_fer.validation import check_buffer_arguments, check_int, check_number
 
 AgeSampler = Callable[[int, int, np.random.Generator], np.ndarray]
 
@@ -62,29 +59,6 @@ def ere_eta(n_added: int, eta0: float, anneal_timesteps: int | None) -> float:
     if not anneal_timesteps:
         return eta0
     return eta0 + (1.0 - eta0) * min(n_added / anneal_timesteps, 1.0)
-
-
-def _check_integer(name: str, value: Any, minimum: int) -> int:
-    # Integral floats are accepted because YAML and command lines often spell 1e6 as a float.
-    if isinstance(value, bool) or not isinstance(value, Real) or not math.isfinite(value) or int(value) != value:
-        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
-    if value < minimum:
-        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
-    return int(value)
-
-
-def _check_eta0(value: Any) -> float:
-    if isinstance(value, bool) or not isinstance(value, Real) or not (0.0 < value <= 1.0):
-        raise ValueError(f"eta0 must be a number in (0, 1], got {value!r}")
-    return float(value)
-
-
-def _reject_dict_space(buffer_class: str, observation_space: spaces.Space) -> None:
-    if isinstance(observation_space, spaces.Dict):
-        raise ValueError(
-            f"observation_space is a Dict space: {buffer_class} stores array observations only "
-            "(there is no Dict variant of the recency baselines)"
-        )
 
 
 class EREReplayBuffer(FlatGather, ReplayBuffer):
@@ -131,34 +105,19 @@ class EREReplayBuffer(FlatGather, ReplayBuffer):
 
     def __init__(
         self,
-        buffer_size: int,
-        observation_space: spaces.Space,
-        action_space: spaces.Space,
-        device: th.device | str = "auto",
-        n_envs: int = 1,
-        optimize_memory_usage: bool = False,
-        handle_timeout_termination: bool = True,
+        *args: Any,
         eta0: float = 0.994,
         c_min: int = 5000,
         updates_per_cycle: int = 1000,
         anneal_timesteps: int | None = 1_000_000,
+        **kwargs: Any,
     ) -> None:
-        _reject_dict_space("EREReplayBuffer", observation_space)
-        self.eta0 = _check_eta0(eta0)
-        self.c_min = _check_integer("c_min", c_min, 1)
-        self.updates_per_cycle = _check_integer("updates_per_cycle", updates_per_cycle, 1)
-        self.anneal_timesteps = (
-            None if anneal_timesteps is None else _check_integer("anneal_timesteps", anneal_timesteps, 0)
-        )
-        super().__init__(
-            buffer_size,
-            observation_space,
-            action_space,
-            device,
-            n_envs=n_envs,
-            optimize_memory_usage=optimize_memory_usage,
-            handle_timeout_termination=handle_timeout_termination,
-        )
+        check_buffer_arguments("EREReplayBuffer", args, kwargs)
+        self.eta0 = check_number("eta0", eta0, 0.0, 1.0, low_inclusive=False)
+        self.c_min = check_int("c_min", c_min, 1)
+        self.updates_per_cycle = check_int("updates_per_cycle", updates_per_cycle, 1)
+        self.anneal_timesteps = None if anneal_timesteps is None else check_int("anneal_timesteps", anneal_timesteps, 0)
+        super().__init__(*args, **kwargs)
         self.n_added = 0  # transitions added so far; drives the eta annealing
         self.n_sampled = 0  # sample() calls so far; k = n_sampled % K + 1
         self.last_window: int | None = None  # c_k of the last sample() call, in transitions
@@ -190,6 +149,7 @@ class EREReplayBuffer(FlatGather, ReplayBuffer):
 
     def sample(self, batch_size: int, env: VecNormalize | None = None) -> ReplayBufferSamples:
         """Sample ``batch_size`` transitions uniformly from the newest ``c_k`` and advance ``k``."""
+        batch_size = check_int("batch_size", batch_size, 1)
         check_not_empty(self)
         window = self.current_window
         ages = np.random.randint(0, -(-window // self.n_envs), size=batch_size)
@@ -214,31 +174,14 @@ class CERReplayBuffer(FlatGather, ReplayBuffer):
         As in ``stable_baselines3.common.buffers.ReplayBuffer``.
     """
 
-    def __init__(
-        self,
-        buffer_size: int,
-        observation_space: spaces.Space,
-        action_space: spaces.Space,
-        device: th.device | str = "auto",
-        n_envs: int = 1,
-        optimize_memory_usage: bool = False,
-        handle_timeout_termination: bool = True,
-    ) -> None:
-        _reject_dict_space("CERReplayBuffer", observation_space)
-        super().__init__(
-            buffer_size,
-            observation_space,
-            action_space,
-            device,
-            n_envs=n_envs,
-            optimize_memory_usage=optimize_memory_usage,
-            handle_timeout_termination=handle_timeout_termination,
-        )
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        check_buffer_arguments("CERReplayBuffer", args, kwargs)
+        super().__init__(*args, **kwargs)
 
     def sample(self, batch_size: int, env: VecNormalize | None = None) -> ReplayBufferSamples:
         """Sample the newest transition (element 0) and ``batch_size - 1`` uniform ones."""
+        batch_size = check_int("batch_size", batch_size, 1)
         n_rows = check_not_empty(self)
-        batch_size = _check_integer("batch_size", batch_size, 1)
         ages = np.concatenate(([0], np.random.randint(0, n_rows, size=batch_size - 1)))
         return self._get_samples(rows_from_ages(self, ages), env=env)
 
@@ -253,10 +196,10 @@ def ere_age_sampler(
     ``add()``. Pass the simulated ``N`` as ``n_insertions`` so that ``eta`` reaches 1 at the end; the
     default is the ``sampling-frequency`` command's default ``N``.
     """
-    n_insertions = _check_integer("n_insertions", n_insertions, 1)
-    eta0 = _check_eta0(eta0)
-    c_min = _check_integer("c_min", c_min, 1)
-    updates_per_cycle = _check_integer("updates_per_cycle", updates_per_cycle, 1)
+    n_insertions = check_int("n_insertions", n_insertions, 1)
+    eta0 = check_number("eta0", eta0, 0.0, 1.0, low_inclusive=False)
+    c_min = check_int("c_min", c_min, 1)
+    updates_per_cycle = check_int("updates_per_cycle", updates_per_cycle, 1)
 
     def sample(n_filled: int, batch_size: int, rng: np.random.Generator) -> np.ndarray:
         k = (n_filled - 1) % updates_per_cycle + 1

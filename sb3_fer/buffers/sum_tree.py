@@ -34,6 +34,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from sb3_fer.validation import check_int
+
 
 class SumTree:
     """Sum tree over ``capacity`` non-negative leaves, with the minimum non-empty leaf kept alongside.
@@ -48,11 +50,8 @@ class SumTree:
     """
 
     def __init__(self, capacity: int, root_width: int = 1024) -> None:
-        if isinstance(capacity, bool) or int(capacity) != capacity or capacity < 1:
-            raise ValueError(f"capacity must be a positive integer, got {capacity!r}")
-        if isinstance(root_width, bool) or int(root_width) != root_width or root_width < 1:
-            raise ValueError(f"root_width must be a power of two, got {root_width!r}")
-        if int(root_width) & (int(root_width) - 1):
+        capacity = check_int("capacity", capacity, 1)
+        if check_int("root_width", root_width, 1) & (int(root_width) - 1):
             raise ValueError(f"root_width must be a power of two, got {root_width!r}")
         self.capacity = int(capacity)
         levels = (self.capacity - 1).bit_length()
