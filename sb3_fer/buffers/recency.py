@@ -1,18 +1,17 @@
 """Recency baselines FER is compared with: ERE (Wang & Ross 2019) and CER (Zhang & Sutton 2017).
 
 Both are drop-in SB3 ``ReplayBuffer`` subclasses whose ``sample()`` only chooses row indices and hands
-them to SB3's ``_get_samples``, which draws the env column uniformly, gathers and normalises exactly as
-for uniform replay. Ages are counted back from the newest row (``pos - 1``) with ``rows_from_ages``, so
+them to the package's one gather (``sb3_fer.buffers.gather``), which draws the env column uniformly,
+gathers and normalises exactly as SB3 does for uniform replay. Ages are counted back from the newest row (``pos - 1``) with ``rows_from_ages``, so
 both stay correct after the circular buffer wraps and never return the invalid row of
 ``optimize_memory_usage``.
 
-The ``*_age_sampler`` factories are the same samplers for ``sb3_fer.diagnostics.sampling_frequency``
-(one row per insertion, ages 0 = newest), built on the same ``ere_window_size`` and ``ere_eta``.
+``ere_window_size`` and ``ere_eta`` are public so that ``sb3_fer.diagnostics.age_samplers`` simulates
+ERE with the very same window.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from typing import Any, ClassVar
 
 import numpy as np
@@ -22,8 +21,6 @@ from stable_baselines3.common.vec_env import VecNormalize
 from sb3_fer.buffers.gather import FlatGather
 from sb3_fer.buffers.rows import check_not_empty, n_valid_rows, rows_from_ages
 from sb3_fer.validation import check_buffer_arguments, check_int, check_number
-
-AgeSampler = Callable[[int, int, np.random.Generator], np.ndarray]
 
 
 def ere_window_size(n_transitions: int, k: int, n_updates: int, eta: float, c_min: int) -> int:
@@ -185,34 +182,3 @@ class CERReplayBuffer(FlatGather, ReplayBuffer):
         ages = np.concatenate(([0], np.random.randint(0, n_rows, size=batch_size - 1)))
         return self._get_samples(rows_from_ages(self, ages), env=env)
 
-
-def ere_age_sampler(
-    n_insertions: int = 100_000, eta0: float = 0.994, c_min: int = 5000, updates_per_cycle: int = 1000
-) -> AgeSampler:
-    """ERE for ``simulate_draw_counts``: one insertion is one update, ``eta`` annealed over ``n_insertions``.
-
-    The ``n``-th call (``n_filled = n``) is update ``k = (n - 1) % K + 1`` with ``eta`` annealed over
-    ``n_insertions`` transitions, exactly as ``EREReplayBuffer`` with ``n_envs=1`` sampling once per
-    ``add()``. Pass the simulated ``N`` as ``n_insertions`` so that ``eta`` reaches 1 at the end; the
-    default is the ``sampling-frequency`` command's default ``N``.
-    """
-    n_insertions = check_int("n_insertions", n_insertions, 1)
-    eta0 = check_number("eta0", eta0, 0.0, 1.0, low_inclusive=False)
-    c_min = check_int("c_min", c_min, 1)
-    updates_per_cycle = check_int("updates_per_cycle", updates_per_cycle, 1)
-
-    def sample(n_filled: int, batch_size: int, rng: np.random.Generator) -> np.ndarray:
-        k = (n_filled - 1) % updates_per_cycle + 1
-        eta = ere_eta(n_filled, eta0, n_insertions)
-        return rng.integers(0, ere_window_size(n_filled, k, updates_per_cycle, eta, c_min), size=batch_size)
-
-    return sample
-
-
-def cer_age_sampler() -> AgeSampler:
-    """CER for ``simulate_draw_counts``: age 0 plus ``batch_size - 1`` uniform ages."""
-
-    def sample(n_filled: int, batch_size: int, rng: np.random.Generator) -> np.ndarray:
-        return np.concatenate(([0], rng.integers(0, n_filled, size=batch_size - 1)))
-
-    return sample

@@ -1,44 +1,15 @@
 """Overall sampling frequency (paper Section III-A, eq. 13, Figures 2 and 4).
 
 A buffer of ``n_rows`` rows is filled one row at a time; after each insertion one batch is drawn.
-``simulate_draw_counts`` returns how often each row was drawn in total. A sampler here is a function
-``(n_filled, batch_size, rng) -> ages`` with ages in ``[0, n_filled)``, 0 being the newest row, so
-the same code measures every recency sampler in the package.
+``simulate_draw_counts`` returns how often each row was drawn in total, for any ``AgeSampler`` of
+``sb3_fer.diagnostics.age_samplers``.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
-
 import numpy as np
 
-from sb3_fer.buffers.focused_window import truncated_half_normal_ages
-from sb3_fer.buffers.recency import cer_age_sampler, ere_age_sampler
-
-AgeSampler = Callable[[int, int, np.random.Generator], np.ndarray]
-
-
-def uniform_age_sampler(n_filled: int, batch_size: int, rng: np.random.Generator) -> np.ndarray:
-    """SB3's uniform replay."""
-    return rng.integers(0, n_filled, size=batch_size)
-
-
-def fer_age_sampler(beta1: float) -> AgeSampler:
-    """FER with general sizing only, ``sigma = beta1 * N`` (Section IV-B.1)."""
-
-    def sample(n_filled: int, batch_size: int, rng: np.random.Generator) -> np.ndarray:
-        return truncated_half_normal_ages(n_filled, beta1 * n_filled, batch_size, rng)
-
-    return sample
-
-
-# name -> factory(**params) -> AgeSampler; other samplers register here.
-AGE_SAMPLERS: dict[str, Callable[..., AgeSampler]] = {
-    "uniform": lambda: uniform_age_sampler,
-    "fer": fer_age_sampler,
-    "ere": ere_age_sampler,
-    "cer": cer_age_sampler,
-}
+from sb3_fer.diagnostics.age_samplers import AgeSampler
 
 
 def simulate_draw_counts(

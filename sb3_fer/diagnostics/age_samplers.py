@@ -1,0 +1,75 @@
+"""Age samplers: every recency sampler of the package as a function of how many rows are filled.
+
+An ``AgeSampler`` is ``(n_filled, batch_size, rng) -> ages`` with ages in ``[0, n_filled)``, 0 being the
+newest row: what each buffer's ``sample()`` draws for one batch after ``n_filled`` single-env
+insertions, stripped of the storage. ``sb3_fer.diagnostics.sampling_frequency`` simulates them;
+``tests/test_recency_buffers.py`` checks them against the buffers themselves.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from sb3_fer.buffers.focused_window import truncated_half_normal_ages
+from sb3_fer.buffers.recency import ere_eta, ere_window_size
+from sb3_fer.validation import check_int, check_number
+
+AgeSampler = Callable[[int, int, np.random.Generator], np.ndarray]
+
+
+def uniform_age_sampler(n_filled: int, batch_size: int, rng: np.random.Generator) -> np.ndarray:
+    """SB3's uniform replay."""
+    return rng.integers(0, n_filled, size=batch_size)
+
+
+def fer_age_sampler(beta1: float) -> AgeSampler:
+    """FER with general sizing only, ``sigma = beta1 * N`` (Section IV-B.1)."""
+    beta1 = check_number("beta1", beta1, 0.0, low_inclusive=False)
+
+    def sample(n_filled: int, batch_size: int, rng: np.random.Generator) -> np.ndarray:
+        return truncated_half_normal_ages(n_filled, beta1 * n_filled, batch_size, rng)
+
+    return sample
+
+
+def ere_age_sampler(
+    n_insertions: int = 100_000, eta0: float = 0.994, c_min: int = 5000, updates_per_cycle: int = 1000
+) -> AgeSampler:
+    """ERE: one insertion is one update, ``eta`` annealed over ``n_insertions``.
+
+    The ``n``-th call (``n_filled = n``) is update ``k = (n - 1) % K + 1`` with ``eta`` annealed over
+    ``n_insertions`` transitions, exactly as ``EREReplayBuffer`` with ``n_envs=1`` sampling once per
+    ``add()``. Pass the simulated ``N`` as ``n_insertions`` so that ``eta`` reaches 1 at the end; the
+    default is the ``sampling-frequency`` command's default ``N``.
+    """
+    n_insertions = check_int("n_insertions", n_insertions, 1)
+    eta0 = check_number("eta0", eta0, 0.0, 1.0, low_inclusive=False)
+    c_min = check_int("c_min", c_min, 1)
+    updates_per_cycle = check_int("updates_per_cycle", updates_per_cycle, 1)
+
+    def sample(n_filled: int, batch_size: int, rng: np.random.Generator) -> np.ndarray:
+        k = (n_filled - 1) % updates_per_cycle + 1
+        eta = ere_eta(n_filled, eta0, n_insertions)
+        return rng.integers(0, ere_window_size(n_filled, k, updates_per_cycle, eta, c_min), size=batch_size)
+
+    return sample
+
+
+def cer_age_sampler() -> AgeSampler:
+    """CER: age 0 plus ``batch_size - 1`` uniform ages."""
+
+    def sample(n_filled: int, batch_size: int, rng: np.random.Generator) -> np.ndarray:
+        return np.concatenate(([0], rng.integers(0, n_filled, size=batch_size - 1)))
+
+    return sample
+
+
+# name -> factory(**params) -> AgeSampler; other samplers register here.
+AGE_SAMPLERS: dict[str, Callable[..., AgeSampler]] = {
+    "uniform": lambda: uniform_age_sampler,
+    "fer": fer_age_sampler,
+    "ere": ere_age_sampler,
+    "cer": cer_age_sampler,
+}
