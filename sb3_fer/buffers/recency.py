@@ -2,9 +2,9 @@
 
 Both are drop-in SB3 ``ReplayBuffer`` subclasses whose ``sample()`` only chooses row indices and hands
 them to the package's one gather (``sb3_fer.buffers.gather``), which draws the env column uniformly,
-gathers and normalises exactly as SB3 does for uniform replay. Ages are counted back from the newest row (``pos - 1``) with ``rows_from_ages``, so
-both stay correct after the circular buffer wraps and never return the invalid row of
-``optimize_memory_usage``.
+gathers and normalises exactly as SB3 does for uniform replay. Ages are counted back from the newest
+row (``pos - 1``) with ``rows_from_ages``, so both stay correct after the circular buffer wraps and
+never return the invalid row of ``optimize_memory_usage``.
 
 ``ere_window_size`` and ``ere_eta`` are public so that ``sb3_fer.diagnostics.age_samplers`` simulates
 ERE with the very same window.
@@ -181,4 +181,3 @@ class CERReplayBuffer(FlatGather, ReplayBuffer):
         n_rows = check_not_empty(self)
         ages = np.concatenate(([0], np.random.randint(0, n_rows, size=batch_size - 1)))
         return self._get_samples(rows_from_ages(self, ages), env=env)
-

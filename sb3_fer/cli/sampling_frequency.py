@@ -33,7 +33,7 @@ def run(args: argparse.Namespace) -> int:
     import matplotlib.pyplot as plt
     import numpy as np
 
-    from sb3_fer.diagnostics.sampling_frequency import (
+    from sb3_fer.diagnostics import (
         AGE_SAMPLERS,
         fer_age_sampler,
         imbalance,
