@@ -9,7 +9,7 @@ export MPLBACKEND ?= Agg
 export SDL_VIDEODRIVER ?= dummy
 PYTEST_WORKERS ?= 2
 
-.PHONY: setup test lint demo bench-sampling bench-throughput clean
+.PHONY: setup test test-floor lint demo bench-sampling bench-throughput clean
 
 $(VENV)/.installed: pyproject.toml constraints.txt
 	$(PYTHON) -m venv $(VENV)
@@ -26,6 +26,27 @@ test: setup
 lint: setup
 	$(VENV)/bin/ruff check sb3_fer tests benchmarks examples
 	$(VENV)/bin/ruff format --check sb3_fer tests benchmarks examples
+	$(VENV)/bin/mypy sb3_fer
+
+# The buffer and algorithm tests at the oldest SB3 that pyproject.toml allows (and a gymnasium it
+# accepts): an overlay venv holding only those two, in front of .venv's site-packages.
+SB3_FLOOR ?= 2.7.0
+GYMNASIUM_FLOOR ?= 1.2.3
+FLOOR_VENV := .venv-floor
+FLOOR_TESTS := tests/test_stock_equality.py tests/test_gather.py tests/test_buffer_contract.py \
+	tests/test_sac_fer.py tests/test_prioritized_algorithms.py tests/test_fer_buffer.py \
+	tests/test_per_buffer.py tests/test_recency_buffers.py tests/test_focused_window.py tests/test_variants.py
+$(FLOOR_VENV)/.installed: $(VENV)/.installed Makefile
+	rm -rf $(FLOOR_VENV)
+	$(PYTHON) -m venv $(FLOOR_VENV)
+	$(FLOOR_VENV)/bin/pip install --quiet --no-deps stable-baselines3==$(SB3_FLOOR) gymnasium==$(GYMNASIUM_FLOOR)
+	$(FLOOR_VENV)/bin/python -c "import site; print('$(CURDIR)/' + __import__('glob').glob('$(VENV)/lib/python*/site-packages')[0])" \
+		> "$$($(FLOOR_VENV)/bin/python -c 'import site; print(site.getsitepackages()[0])')/zz-sb3-fer-venv.pth"
+	touch $@
+
+test-floor: $(FLOOR_VENV)/.installed
+	$(FLOOR_VENV)/bin/python -c "import stable_baselines3 as s; assert s.__version__ == '$(SB3_FLOOR)', s.__version__"
+	$(FLOOR_VENV)/bin/python -m pytest -n $(PYTEST_WORKERS) -q -p no:cacheprovider $(FLOOR_TESTS)
 
 # SAC with uniform replay vs SAC-FER on Pendulum-v1, 2 seeds, 2 processes; table on stdout, PNGs in demo/report.
 demo: setup
@@ -41,4 +62,4 @@ bench-throughput: setup
 	$(PY) benchmarks/throughput.py
 
 clean:
-	rm -rf $(VENV) demo .pytest_cache
+	rm -rf $(VENV) $(FLOOR_VENV) demo .pytest_cache
