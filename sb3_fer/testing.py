@@ -130,9 +130,11 @@ def check_refusals(name: str) -> None:
 def check_vec_normalize(name: str) -> None:
     """``sample(env=VecNormalize)`` normalises observations and rewards as VecNormalize does."""
     import gymnasium as gym
+    from stable_baselines3.common.running_mean_std import RunningMeanStd
     from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
     venv = VecNormalize(DummyVecEnv([lambda: gym.make("Pendulum-v1")]), clip_obs=3.0)
+    assert isinstance(venv.obs_rms, RunningMeanStd)  # a Box observation space: one running mean, no dict
     venv.obs_rms.mean, venv.obs_rms.var = np.array([10.0, 0.5]), np.array([25.0, 4.0])  # clips some t
     venv.ret_rms.var = np.array(9.0)
     buffer = make_buffer(name)
@@ -142,6 +144,7 @@ def check_vec_normalize(name: str) -> None:
     np.random.seed(0)
     normalized = buffer.sample(32, env=venv)
     expected_obs = venv.normalize_obs(raw.observations.numpy())
+    assert isinstance(expected_obs, np.ndarray)
     np.testing.assert_allclose(normalized.observations.numpy(), expected_obs, rtol=1e-6, err_msg="obs normalisation")
     expected_rewards = venv.normalize_reward(raw.rewards.numpy())
     np.testing.assert_allclose(normalized.rewards.numpy(), expected_rewards, rtol=1e-6, err_msg="reward normalisation")

@@ -78,7 +78,7 @@ def test_local_adjustment_eq17():
     window.report_kl(1.0)  # D_mid / D_KL = 2: window doubles
     assert window.sigma(100) == pytest.approx(100.0)
     assert window.beta2(100) == pytest.approx(0.5 * 100 * (2.0 / 1.0 - 1))
-    window.report_kl(2.0)  # D_KL == D_mid: beta2 = 0 (SPEC's reading of the paper)
+    window.report_kl(2.0)  # D_KL == D_mid: beta2 = 0 (the package's reading of the paper, docs/algorithm.md section 4)
     assert window.beta2(100) == pytest.approx(0.0)
     window.report_kl(1e-9)
     assert window.sigma(100) == pytest.approx(0.5 * 100 * 4.0)

@@ -1,4 +1,4 @@
-"""Closed-form KL divergence between the diagonal Gaussians of SAC actors (SPEC section 5)."""
+"""Closed-form KL divergence between the diagonal Gaussians of SAC actors (docs/algorithm.md section 5)."""
 
 from __future__ import annotations
 

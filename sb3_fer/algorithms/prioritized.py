@@ -1,6 +1,6 @@
 """What the PER-aware algorithms share: detecting a prioritized buffer, IS-weighted critic loss, beta annealing.
 
-SPEC section 6: the critic loss is weighted per sample by the IS weights, priorities are updated with
+docs/algorithm.md section 7: the critic loss is weighted per sample by the IS weights, priorities are updated with
 the mean over critics of ``|Q_i(s, a) - y|``, and ``beta`` anneals linearly from ``beta0`` to 1.
 """
 

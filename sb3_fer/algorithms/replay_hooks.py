@@ -4,7 +4,7 @@ Each algorithm's ``train()`` (``sac.py``, ``td3.py``) is SB3's own update loop w
 steps; what differs from SB3 goes through the four hooks of :class:`ReplayHooks`, so that with a
 buffer that offers nothing extra the loop does exactly what SB3's does (bit for bit; tested):
 
-- ``_start_updates``: anneal PER's ``beta`` (paper SPEC section 6) before a round of gradient steps.
+- ``_start_updates``: anneal PER's ``beta`` (docs/algorithm.md section 7) before a round of gradient steps.
 - ``_critic_loss(current_q_values, target_q_values, data)``: SB3's ``sum_i mse(Q_i, y)``, or the
   IS-weighted ``sum_i mean(w (Q_i - y)^2)`` with a prioritized buffer, which also returns the new
   priorities' TD errors ``mean_i |Q_i - y|``.

@@ -54,7 +54,7 @@ class SAC(ReplayHooks, StockSAC):
             )
         if needs_kl and self.use_sde:
             raise ValueError(
-                "use_sde=True is not supported with FER's KL term (SPEC section 5): pass use_sde=False, "
+                "use_sde=True is not supported with FER's KL term (docs/algorithm.md section 5): pass use_sde=False, "
                 "or kl_coef=0 and replay_buffer_kwargs={'d_kl_mid': None}"
             )
         # Stored even when neither eq. 17 nor eq. 18 is on, so that the fer/kl_* diagnostics are always logged.
@@ -68,6 +68,7 @@ class SAC(ReplayHooks, StockSAC):
     def _store_transition(self, replay_buffer: ReplayBuffer, buffer_action: np.ndarray, *args: Any) -> None:
         if isinstance(replay_buffer, FERReplayBuffer) and replay_buffer.stores_behaviour_policy:
             # The policy that acted on _last_obs, stored with the transition: the paper's (mu, sigma).
+            assert self._last_obs is not None  # set by _setup_learn before any transition is stored
             with th.no_grad():
                 obs_tensor, _ = self.policy.obs_to_tensor(self._last_obs)
                 mean, log_std, _ = self.actor.get_action_dist_params(obs_tensor)

@@ -11,7 +11,7 @@ from sb3_fer.algorithms.replay_hooks import ReplayHooks
 
 
 class TD3(ReplayHooks, StockTD3):
-    """``stable_baselines3.TD3``; with a prioritized buffer its critic loss is IS-weighted (SPEC section 6).
+    """``stable_baselines3.TD3``; with a prioritized buffer its critic loss is IS-weighted (docs/algorithm.md 7).
 
     With a prioritized buffer (``PERReplayBuffer``) the critic loss is weighted per sample by the IS
     weights, ``mean_i |Q_i - y|`` is fed back as the new priorities, and ``beta`` anneals linearly to 1

@@ -11,7 +11,7 @@ from __future__ import annotations
 import re
 from collections.abc import Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, cast
 
 import pandas as pd
 
@@ -59,13 +59,16 @@ def plot_env_diagnostics(results: pd.DataFrame, diagnostics: pd.DataFrame, env: 
         Methods in legend order.
     """
     from matplotlib import colormaps
+    from matplotlib.colors import ListedColormap
     from matplotlib.figure import Figure
 
     diagnostics = diagnostics[diagnostics["env"] == env].assign(
         method=lambda frame: frame["algo"] + "/" + frame["buffer"]
     )
     panels = ["return", *(key for key in _PANELS if key in set(diagnostics["name"]))]
-    colors = colormaps["tab10"].colors
+    # tab10 is a ListedColormap, whose colors are a tuple of RGB triples.
+    palette = cast(ListedColormap, colormaps["tab10"])
+    colors = cast("Sequence[tuple[float, float, float]]", palette.colors)
     figure = Figure(figsize=(11, 2.6 * ((len(panels) + 1) // 2)), layout="tight")
     axes = figure.subplots((len(panels) + 1) // 2, 2, squeeze=False).ravel()
     env_results = results[results["env"] == env].rename(columns={"return": "value"})

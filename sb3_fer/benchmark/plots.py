@@ -10,7 +10,7 @@ from __future__ import annotations
 import re
 from collections.abc import Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, cast
 
 import numpy as np
 
@@ -53,11 +53,14 @@ def plot_env_curves(report: Report, env: str) -> Figure:
         A figure not registered with pyplot (no backend or global state involved).
     """
     from matplotlib import colormaps
+    from matplotlib.colors import ListedColormap
     from matplotlib.figure import Figure
 
     config, results = report.config, report.results
     methods = method_order(results["method"], config.baseline)
-    colors = colormaps["tab10" if len(methods) <= 10 else "tab20"].colors
+    # tab10 and tab20 are ListedColormaps, whose colors are a tuple of RGB triples.
+    palette = cast(ListedColormap, colormaps["tab10" if len(methods) <= 10 else "tab20"])
+    colors = cast("Sequence[tuple[float, float, float]]", palette.colors)
     color = {method: colors[index % len(colors)] for index, method in enumerate(methods)}
     figure = Figure(figsize=(7.5, 4.5), layout="tight")
     axis = figure.add_subplot()
@@ -78,9 +81,10 @@ def plot_env_curves(report: Report, env: str) -> Figure:
     grid = report.common_steps.get(env, np.array([]))
     if len(grid) and grid[-1] < env_results["step"].max():
         axis.axvline(grid[-1], color="0.4", ls=":", lw=1, label="end of common grid")
-    threshold = report.efficiency.loc[report.efficiency["env"] == env, "threshold"] if len(report.efficiency) else []
-    if len(threshold):
-        axis.axhline(threshold.iloc[0], color="0.5", ls="--", lw=1, label="threshold")
+    if len(report.efficiency):
+        threshold = report.efficiency.loc[report.efficiency["env"] == env, "threshold"]
+        if len(threshold):
+            axis.axhline(threshold.iloc[0], color="0.5", ls="--", lw=1, label="threshold")
     axis.set(xlabel="env steps", ylabel="mean eval return", title=f"{env}: mean over seeds, {config.confidence:.0%} CI")
     if axis.get_legend_handles_labels()[0]:
         axis.legend(fontsize=8)

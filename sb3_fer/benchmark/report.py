@@ -27,6 +27,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import TypedDict
 
 import numpy as np
 import pandas as pd
@@ -34,6 +35,14 @@ import pandas as pd
 from sb3_fer.benchmark import efficiency as eff
 from sb3_fer.benchmark import statistics as st
 from sb3_fer.benchmark.results import ROW_KEY, RUN_KEY, ResultsError
+
+
+class _BootstrapKwargs(TypedDict):
+    """Keyword arguments the estimates of :mod:`sb3_fer.benchmark.statistics` share."""
+
+    n_resamples: int
+    confidence: float
+    seed: int
 
 
 @dataclass
@@ -157,7 +166,7 @@ def build_report(results: pd.DataFrame, config: ReportConfig | None = None, note
         if unknown:
             raise ResultsError(f"{option} given for unknown env {unknown[0]!r} (envs: {', '.join(envs)})")
     methods = method_order(results["method"], config.baseline)
-    boot = {"n_resamples": config.n_resamples, "confidence": config.confidence, "seed": config.seed}
+    boot: _BootstrapKwargs = {"n_resamples": config.n_resamples, "confidence": config.confidence, "seed": config.seed}
 
     runs = (
         results.groupby([*RUN_KEY, "method"], sort=False)
@@ -262,7 +271,7 @@ def _aggregate(
         runs.loc[finals.index, "score"] = (finals - low) / (high - low)
         usable.append(env)
     rows, aggregate_envs = [], {}
-    boot = {"n_resamples": config.n_resamples, "confidence": config.confidence, "seed": config.seed}
+    boot: _BootstrapKwargs = {"n_resamples": config.n_resamples, "confidence": config.confidence, "seed": config.seed}
     for algo in sorted({method.split("/", 1)[0] for method in methods}):
         # Methods of one algo are compared on the envs that have all of them (usable scores, every buffer).
         algo_methods = [m for m in methods if m.split("/", 1)[0] == algo]

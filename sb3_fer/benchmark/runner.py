@@ -24,6 +24,7 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass
 from multiprocessing import get_context
 from pathlib import Path
+from typing import cast
 
 RESULT_COLUMNS = ("env", "algo", "buffer", "seed", "step", "return", "wall")
 DIAGNOSTIC_COLUMNS = ("env", "algo", "buffer", "seed", "step", "name", "value")
@@ -135,6 +136,7 @@ def execute_run(spec: RunSpec, out_dir: str) -> dict[str, object]:
     config = parse_hyperparams(load_hyperparams(spec.algo, spec.env, spec.conf)).with_buffer(spec.buffer)
     config.n_timesteps = spec.n_timesteps
     env, eval_env = make_env_pair(spec.env, config, spec.seed)
+    assert eval_env is not None  # make_env_pair(with_eval=True) returns one
     model = build_model(spec.algo, env, config, seed=spec.seed, device="cpu")
     start = time.perf_counter()
 
@@ -151,10 +153,15 @@ def execute_run(spec: RunSpec, out_dir: str) -> dict[str, object]:
 
     class RecordEvaluation(BaseCallback):
         def _on_step(self) -> bool:
+            assert isinstance(self.parent, EvalCallback)  # the callback_after_eval of `evaluation`
             record(self.num_timesteps, float(self.parent.last_mean_reward))
             return True
 
-    initial, _ = evaluate_policy(model, eval_env, n_eval_episodes=spec.eval_episodes, deterministic=True)
+    # Without return_episode_rewards: the mean and the std of the returns.
+    initial, _ = cast(
+        "tuple[float, float]",
+        evaluate_policy(model, eval_env, n_eval_episodes=spec.eval_episodes, deterministic=True),
+    )
     record(0, float(initial))
     evaluation = EvalCallback(
         eval_env,

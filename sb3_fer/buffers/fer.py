@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-from typing import Any, NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 import torch as th
 from stable_baselines3.common.buffers import DictReplayBuffer, ReplayBuffer
-from stable_baselines3.common.type_aliases import ReplayBufferSamples
+from stable_baselines3.common.type_aliases import DictReplayBufferSamples, ReplayBufferSamples
 from stable_baselines3.common.vec_env import VecNormalize
 
 from sb3_fer.buffers.focused_window import FocusedWindow, truncated_half_normal_ages
@@ -33,8 +33,15 @@ class FERReplayBufferSamples(NamedTuple):
     behaviour_log_std: th.Tensor
 
 
-class _FocusedSampling:
-    """What both FER buffers share: the window, its parameters and the FER ``sample()``."""
+if TYPE_CHECKING:
+    # To the type checker the mixin is the ReplayBuffer it is mixed into (DictReplayBuffer is one too).
+    _BufferBase = ReplayBuffer
+else:
+    _BufferBase = object
+
+
+class _FocusedSampling(_BufferBase):
+    """What both FER buffers share: the window, its parameters and the FER row draw of ``sample()``."""
 
     window: FocusedWindow
 
@@ -58,18 +65,14 @@ class _FocusedSampling:
         self.window.report_kl(batch_kl)
 
     def _n_valid_rows(self) -> int:
-        return n_valid_rows(self)  # type: ignore[arg-type]
+        return n_valid_rows(self)
 
-    def sample(self, batch_size: int, env: VecNormalize | None = None) -> Any:
-        """Sample ``batch_size`` transitions from the FER window (SPEC section 2).
-
-        Rows are drawn by age from the truncated half-normal window; the env column is drawn
-        uniformly by SB3's ``_get_samples``, exactly as for uniform replay.
-        """
+    def _focused_rows(self, batch_size: int) -> np.ndarray:
+        """``batch_size`` rows drawn by age from the truncated half-normal window (docs/algorithm.md section 2)."""
         batch_size = check_int("batch_size", batch_size, 1)
-        n_rows = check_not_empty(self)  # type: ignore[arg-type]
+        n_rows = check_not_empty(self)
         ages = truncated_half_normal_ages(n_rows, self.window.sigma(n_rows), batch_size)
-        return self._get_samples(rows_from_ages(self, ages), env=env)  # type: ignore[attr-defined]
+        return rows_from_ages(self, ages)
 
 
 class FERReplayBuffer(_FocusedSampling, ReplayBuffer):
@@ -131,13 +134,35 @@ class FERReplayBuffer(_FocusedSampling, ReplayBuffer):
         self.behaviour_mean[self.pos] = mean
         self.behaviour_log_std[self.pos] = log_std
 
-    def _get_samples(self, batch_inds: np.ndarray, env: VecNormalize | None = None) -> Any:
+    def sample(  # type: ignore[override]
+        self, batch_size: int, env: VecNormalize | None = None
+    ) -> FERReplayBufferSamples | ReplayBufferSamples:
+        """Sample ``batch_size`` transitions from the FER window (docs/algorithm.md section 2).
+
+        Rows are drawn by age from the truncated half-normal window; the env column is drawn
+        uniformly and the batch gathered by ``sb3_fer.buffers.gather``, as SB3 does for uniform replay.
+
+        Returns
+        -------
+        FERReplayBufferSamples or ReplayBufferSamples
+            ``FERReplayBufferSamples`` (with the behaviour policy) once ``enable_behaviour_policy()``
+            was called, SB3's ``ReplayBufferSamples`` otherwise.
+        """
+        return self._get_samples(self._focused_rows(batch_size), env=env)
+
+    def _get_samples(  # type: ignore[override]
+        self, batch_inds: np.ndarray, env: VecNormalize | None = None
+    ) -> FERReplayBufferSamples | ReplayBufferSamples:
         indices = flat_indices(self, batch_inds)
-        transitions = gather_transitions(self, indices, env)
+        observations, actions, next_observations, dones, rewards = gather_transitions(self, indices, env)
         if self.behaviour_mean is None or self.behaviour_log_std is None:
-            return ReplayBufferSamples(*transitions)
+            return ReplayBufferSamples(observations, actions, next_observations, dones, rewards)
         return FERReplayBufferSamples(
-            *transitions,
+            observations,
+            actions,
+            next_observations,
+            dones,
+            rewards,
             discounts=None,
             behaviour_mean=to_tensor(self, take_flat(self, self.behaviour_mean, indices)),
             behaviour_log_std=to_tensor(self, take_flat(self, self.behaviour_log_std, indices)),
@@ -167,3 +192,13 @@ class FERDictReplayBuffer(_FocusedSampling, DictReplayBuffer):
         super().__init__(*args, **kwargs)
 
     stores_behaviour_policy = False
+
+    def sample(  # type: ignore[override]
+        self, batch_size: int, env: VecNormalize | None = None
+    ) -> DictReplayBufferSamples:
+        """Sample ``batch_size`` transitions from the FER window (docs/algorithm.md section 2).
+
+        Rows are drawn by age from the truncated half-normal window; the env column uniformly and the
+        batch gathered by SB3's ``DictReplayBuffer._get_samples``, as for uniform replay.
+        """
+        return self._get_samples(self._focused_rows(batch_size), env=env)

@@ -7,13 +7,14 @@ Invariants
   to ``0 <= k < n``. It is drawn by inverting the CDF of the truncated half-normal, so one draw costs
   O(1) for every ``sigma`` (no rejection loop, no O(n) probability vector).
 - ``sigma = beta1 * n + beta2`` (Section IV-B) with ``beta2 = beta1 * n * (ratio - 1)`` and
-  ``ratio = clip(D_mid / D_KL, *ratio_bounds)`` (eq. 17, SPEC section 4). Before any KL is reported,
+  ``ratio = clip(D_mid / D_KL, *ratio_bounds)`` (eq. 17, docs/algorithm.md section 4). Before any KL is reported,
   or with ``d_kl_mid=None``, ``beta2 = 0``. ``sigma`` is therefore always finite and positive.
 """
 
 from __future__ import annotations
 
 import math
+from typing import cast
 
 import numpy as np
 from scipy.special import erfinv
@@ -108,7 +109,7 @@ class FocusedWindow:
             return None
         if self.d_kl_mid == "auto":
             return float(np.median(self._recent_kls[: min(self._n_reports, self.kl_window)]))
-        return self.d_kl_mid
+        return cast(float, self.d_kl_mid)  # neither None nor "auto": __init__ made it a float
 
     def report_kl(self, batch_kl: float) -> None:
         """Record the mean ``KL(pi_current || pi_old)`` of one sampled batch."""

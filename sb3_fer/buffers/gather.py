@@ -18,7 +18,7 @@ time, ``discounts=None``. On the CPU the tensors share memory with the freshly g
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 import torch as th
@@ -44,8 +44,10 @@ def take_flat(buffer: ReplayBuffer, array: np.ndarray, indices: np.ndarray) -> n
     return array.reshape(buffer.buffer_size * buffer.n_envs, *array.shape[2:]).take(indices, axis=0)
 
 
-def gather_transitions(buffer: ReplayBuffer, indices: np.ndarray, env: VecNormalize | None = None) -> list[Any]:
-    """``[observations, actions, next_observations, dones, rewards]`` of the flat ``indices``, as tensors.
+def gather_transitions(
+    buffer: ReplayBuffer, indices: np.ndarray, env: VecNormalize | None = None
+) -> tuple[th.Tensor, th.Tensor, th.Tensor, th.Tensor, th.Tensor]:
+    """``(observations, actions, next_observations, dones, rewards)`` of the flat ``indices``, as tensors.
 
     Parameters
     ----------
@@ -58,7 +60,7 @@ def gather_transitions(buffer: ReplayBuffer, indices: np.ndarray, env: VecNormal
 
     Returns
     -------
-    list of th.Tensor
+    tuple of th.Tensor
         Shapes ``(batch, *obs_shape)``, ``(batch, action_dim)``, ``(batch, *obs_shape)``, ``(batch, 1)``,
         ``(batch, 1)``.
     """
@@ -70,14 +72,16 @@ def gather_transitions(buffer: ReplayBuffer, indices: np.ndarray, env: VecNormal
         next_obs = take_flat(buffer, buffer.next_observations, indices)
     dones = buffer.dones.reshape(-1).take(indices)
     dones *= 1 - buffer.timeouts.reshape(-1).take(indices)
+    # Array observations (the only ones stored here): SB3's _normalize_obs returns an array for an array.
     data = (
-        buffer._normalize_obs(take_flat(buffer, buffer.observations, indices), env),
+        cast(np.ndarray, buffer._normalize_obs(take_flat(buffer, buffer.observations, indices), env)),
         take_flat(buffer, buffer.actions, indices),
-        buffer._normalize_obs(next_obs, env),
+        cast(np.ndarray, buffer._normalize_obs(next_obs, env)),
         dones.reshape(-1, 1),
         buffer._normalize_reward(buffer.rewards.reshape(-1).take(indices).reshape(-1, 1), env),
     )
-    return [to_tensor(buffer, array) for array in data]
+    observations, actions, next_observations, dones_column, rewards = (to_tensor(buffer, array) for array in data)
+    return observations, actions, next_observations, dones_column, rewards
 
 
 def to_tensor(buffer: ReplayBuffer, array: np.ndarray) -> th.Tensor:

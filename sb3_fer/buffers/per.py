@@ -1,4 +1,4 @@
-"""Proportional prioritized experience replay (Schaul et al. 2016), the PER baseline of SPEC section 6.
+"""Proportional prioritized experience replay (Schaul et al. 2016), the PER baseline (docs/algorithm.md section 7).
 
 Invariants
 ----------
@@ -167,7 +167,9 @@ class PERReplayBuffer(ReplayBuffer):
         self._row_version += 1
         self.tree.build(np.repeat(row_priority, self.n_envs))
 
-    def sample(self, batch_size: int, env: VecNormalize | None = None) -> PrioritizedReplayBufferSamples:
+    def sample(  # type: ignore[override]
+        self, batch_size: int, env: VecNormalize | None = None
+    ) -> PrioritizedReplayBufferSamples:
         """Draw ``batch_size`` transitions with probability ``p_i / sum_j p_j``, stratified over the mass.
 
         Parameters
@@ -217,9 +219,16 @@ class PERReplayBuffer(ReplayBuffer):
         self, leaves: np.ndarray, weights: np.ndarray, indices: np.ndarray, env: VecNormalize | None
     ) -> PrioritizedReplayBufferSamples:
         # A leaf is the flat index row * n_envs + env of sb3_fer.buffers.gather.
-        transitions = gather_transitions(self, leaves, env)
+        observations, actions, next_observations, dones, rewards = gather_transitions(self, leaves, env)
         return PrioritizedReplayBufferSamples(
-            *transitions, discounts=None, weights=to_tensor(self, weights), indices=indices
+            observations,
+            actions,
+            next_observations,
+            dones,
+            rewards,
+            discounts=None,
+            weights=to_tensor(self, weights),
+            indices=indices,
         )
 
     def update_priorities(self, indices: np.ndarray | th.Tensor, td_errors: np.ndarray | th.Tensor) -> None:

@@ -13,7 +13,7 @@ from stable_baselines3.common.buffers import BaseBuffer
 
 
 def n_valid_rows(buffer: BaseBuffer) -> int:
-    """Number of rows that can be sampled (SPEC section 2's ``N``)."""
+    """Number of rows that can be sampled (``N`` of docs/algorithm.md section 2)."""
     if not buffer.full:
         return buffer.pos
     return buffer.buffer_size - 1 if getattr(buffer, "optimize_memory_usage", False) else buffer.buffer_size

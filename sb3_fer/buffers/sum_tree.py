@@ -1,4 +1,4 @@
-"""A batched numpy sum tree with a min tree alongside, for proportional prioritized replay (SPEC section 6).
+"""A batched numpy sum tree with a min tree alongside, for proportional prioritized replay (docs/algorithm.md 7).
 
 In the style of Dopamine's ``sum_tree.py``, vectorised: every query of a batch descends the tree at
 once, one tree level per step, so the Python loop runs over the ``log2(capacity)`` levels only.

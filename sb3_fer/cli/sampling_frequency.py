@@ -35,6 +35,7 @@ def run(args: argparse.Namespace) -> int:
 
     from sb3_fer.diagnostics import (
         AGE_SAMPLERS,
+        AgeSampler,
         fer_age_sampler,
         imbalance,
         simulate_draw_counts,
@@ -55,7 +56,7 @@ def run(args: argparse.Namespace) -> int:
     if unknown:
         raise UserError(f"unknown sampler {unknown[0]!r}; choose from {', '.join(sorted(AGE_SAMPLERS))}")
 
-    samplers = {"uniform": uniform_age_sampler}
+    samplers: dict[str, AgeSampler] = {"uniform": uniform_age_sampler}
     samplers.update({f"FER beta1={beta1:.3g}": fer_age_sampler(beta1) for beta1 in args.beta1})
     for name in args.samplers:
         # ERE anneals eta over the run: here the run is the N simulated insertions.

@@ -191,6 +191,7 @@ def run(args: argparse.Namespace) -> int:
     (run_dir / "config.yml").write_text(yaml.safe_dump(config.to_dict(), sort_keys=False))
     callback = None
     if evaluate:
+        assert eval_env is not None  # make_env_pair(with_eval=True) returns one
         # eval_freq counts env.step() calls, each of which advances n_envs timesteps.
         callback = EvalCallback(
             eval_env,

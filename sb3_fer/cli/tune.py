@@ -98,6 +98,7 @@ def open_storage(storage: str | None, log_folder: Path) -> Any:
         raise UserError(f"--storage {storage!r} is neither a database URL (sqlite:///..., postgresql://...) nor a .log")
     # Workers on one SQLite file queue for its lock; wait for it rather than fail after 5 s.
     engine_kwargs = {"connect_args": {"timeout": 60}} if storage.startswith("sqlite") else {}
+    failure: Exception
     for attempt in range(4):
         try:
             return optuna.storages.RDBStorage(storage, engine_kwargs=engine_kwargs)
@@ -148,6 +149,7 @@ def make_objective(args: argparse.Namespace, base: RunConfig) -> Any:
     def objective(trial: optuna.Trial) -> float:
         config = apply_params(base, sample_params(trial, args.algo, args.tune_sac_params))
         env, eval_env = make_env_pair(args.env, config, args.seed)
+        assert eval_env is not None  # make_env_pair(with_eval=True) returns one
         model = build_model(args.algo, env, config, seed=args.seed, verbose=args.verbose, device=args.device)
         callback = TrialEvalCallback(
             trial, eval_env, n_eval_episodes=args.eval_episodes, eval_freq=eval_freq, deterministic=True, verbose=0
@@ -177,10 +179,12 @@ def run(args: argparse.Namespace) -> int:
         raise UserError(f"-n {args.n_timesteps} is fewer steps than --n-evaluations {args.n_evaluations}")
     base = resolve_config(args.algo, args.env, args.conf_file, "fer", args.hyperparams)
     base.n_envs = args.n_envs or base.n_envs
+    sampler: optuna.samplers.BaseSampler
     if args.sampler == "tpe":
         sampler = optuna.samplers.TPESampler(n_startup_trials=args.n_startup_trials, seed=args.seed)
     else:
         sampler = optuna.samplers.RandomSampler(seed=args.seed)
+    pruner: optuna.pruners.BasePruner
     if args.pruner == "median":
         pruner = optuna.pruners.MedianPruner(
             n_startup_trials=args.n_startup_trials, n_warmup_steps=args.n_timesteps // 3

@@ -54,6 +54,7 @@ def make_env(
     wrap = wrapper_class(env_wrapper)
 
     def make_wrapped(**kwargs: Any) -> gym.Env:
+        assert wrap is not None  # make_wrapped is only used when there are wrappers
         return wrap(gym.make(env_id, **kwargs))
 
     # make_vec_env applies its own wrapper_class outside the Monitor, which would then miss the
@@ -106,6 +107,7 @@ def build_model(
         buffer_kwargs[run_length_kwarg] = config.n_timesteps
     kwargs.update(replay_buffer_class=buffer_class, replay_buffer_kwargs=buffer_kwargs)
     if config.noise_type is not None:
+        assert env.action_space.shape is not None  # action noise is for Box action spaces
         n_actions = env.action_space.shape[0]
         mean, sigma = np.zeros(n_actions), config.noise_std * np.ones(n_actions)
         noises = {"normal": NormalActionNoise, "ornstein-uhlenbeck": OrnsteinUhlenbeckActionNoise}

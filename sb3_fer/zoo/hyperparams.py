@@ -204,6 +204,7 @@ def _parse_env_wrapper(value: Any) -> list[tuple[str, dict[str, Any]]]:
     if value is None:
         return []
     wrappers = []
+    kwargs: Any  # a YAML value until checked below
     for item in value if isinstance(value, list) else [value]:
         if isinstance(item, str):
             path, kwargs = item, {}
