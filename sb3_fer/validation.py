@@ -56,6 +56,16 @@ def check_int(name: str, value: Any, minimum: int | None = None) -> int:
     return int(number)
 
 
+def check_choice(name: str, value: Any, choices: tuple[str, ...]) -> str:
+    """``value`` if it is one of the strings ``choices``."""
+    options = ", ".join(map(repr, choices))
+    if not isinstance(value, str):
+        raise TypeError(f"{name} must be one of {options}, got {value!r} of type {type(value).__name__}")
+    if value not in choices:
+        raise ValueError(f"{name} must be one of {options}, got {value!r}")
+    return value
+
+
 def check_buffer_arguments(buffer_class: str, args: tuple, kwargs: dict[str, Any], dict_space: bool = False) -> None:
     """Check the SB3 ``ReplayBuffer`` arguments a subclass receives as ``*args, **kwargs``.
 

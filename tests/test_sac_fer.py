@@ -7,7 +7,7 @@ from stable_baselines3.common.env_util import make_vec_env
 
 import sb3_fer
 from sb3_fer import FERReplayBuffer
-from sb3_fer.algorithms.kl import diagonal_gaussian_kl, kl_distance_term
+from sb3_fer.algorithms.kl import diagonal_gaussian_kl, kl_distance_term, mean_shift_kl
 
 
 def small(**overrides):
@@ -183,3 +183,50 @@ def test_td3_ddpg_keep_fer_without_kl(ours, stock):
     assert_same_parameters(a, b)
     assert not a.replay_buffer.stores_behaviour_policy
     assert a.logger.name_to_value["fer/sigma"] == pytest.approx(0.2 * 150)
+
+
+def test_mean_shift_kl_is_the_full_kl_at_equal_stds():
+    gen = th.Generator().manual_seed(1)
+    mean, other_mean, log_std = th.randn(32, 2, generator=gen), th.randn(32, 2, generator=gen), th.randn(32, 2)
+    full = diagonal_gaussian_kl(mean, log_std, other_mean, log_std)
+    th.testing.assert_close(mean_shift_kl(mean, other_mean, log_std), full)
+    # Shrinking the current std raises the full KL without bound, not the mean part.
+    narrow = diagonal_gaussian_kl(mean, log_std - 5.0, other_mean, log_std)
+    assert (narrow > full + 4.0).all()
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "name", "value"),
+    [({"window_kl": "max"}, "window_kl", "'max'"), ({"kl_form": "half"}, "kl_form", "'half'")],
+)
+def test_bad_repair_options_are_refused(kwargs, name, value):
+    with pytest.raises(ValueError, match=f"{name}.*{value}"):
+        sb3_fer.SAC("MlpPolicy", pendulum(), **small(), **kwargs)
+    with pytest.raises(TypeError, match="kl_scale"):
+        sb3_fer.SAC("MlpPolicy", pendulum(), **small(), kl_scale=None)
+
+
+@pytest.mark.parametrize("window_kl", ["median", "clamped_mean"])
+def test_window_kl_statistic_is_what_eq17_receives(window_kl, monkeypatch):
+    reported = []
+    model = sb3_fer.SAC(
+        "MlpPolicy", pendulum(), window_kl=window_kl, replay_buffer_class=FERReplayBuffer, **small(), d_kl_max=0.05
+    )
+    monkeypatch.setattr(model.replay_buffer, "report_kl", reported.append)
+    model.learn(150)
+    values = model.logger.name_to_value
+    assert reported and all(value >= 0 for value in reported)
+    if window_kl == "median":
+        assert reported[-1] == pytest.approx(values["fer/kl_median"])
+    else:
+        assert max(reported) <= 0.05 + 1e-7  # the per-sample clamp at d_kl_max
+
+
+@pytest.mark.parametrize("options", [{"kl_form": "mean_only"}, {"kl_scale": "ent_coef"}])
+def test_repair_options_change_the_actor_update_only(options):
+    kwargs = small(replay_buffer_class=FERReplayBuffer, replay_buffer_kwargs={"d_kl_mid": None})
+    paper = trained(sb3_fer.SAC, 200, "MlpPolicy", pendulum(), **kwargs)
+    repaired = trained(sb3_fer.SAC, 200, "MlpPolicy", pendulum(), **options, **kwargs)
+    actor_a, actor_b = paper.actor.state_dict(), repaired.actor.state_dict()
+    assert any(not th.equal(actor_a[k], actor_b[k]) for k in actor_a)
+    assert repaired.logger.name_to_value["fer/kl_term"] > 0

@@ -30,6 +30,16 @@ def diagonal_gaussian_kl(
     return per_dim.sum(dim=-1)
 
 
+def mean_shift_kl(mean: th.Tensor, other_mean: th.Tensor, other_log_std: th.Tensor) -> th.Tensor:
+    """The mean part of the KL: ``KL(N(mean, other_std^2) || N(other_mean, other_std^2))`` summed over dims.
+
+    ``0.5 * sum(((mean - other_mean) / other_std) ** 2)``: how far the current mean moved, in units of
+    the old policy's standard deviation. Unlike the full KL it cannot be raised by shrinking the current
+    standard deviation. Shapes ``(batch, action_dim)`` in, ``(batch,)`` out.
+    """
+    return 0.5 * ((mean - other_mean) * th.exp(-other_log_std)).square().sum(dim=-1)
+
+
 def kl_distance_term(kl: th.Tensor, kl_coef: float, d_kl_max: float) -> th.Tensor:
     """The per-sample reward for policy distance in eq. 18: ``kl_coef * min(KL, D_max)``.
 

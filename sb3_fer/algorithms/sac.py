@@ -11,10 +11,10 @@ from stable_baselines3 import SAC as StockSAC
 from stable_baselines3.common.buffers import ReplayBuffer
 from stable_baselines3.common.utils import polyak_update
 
-from sb3_fer.algorithms.kl import diagonal_gaussian_kl, kl_distance_term
+from sb3_fer.algorithms.kl import diagonal_gaussian_kl, kl_distance_term, mean_shift_kl
 from sb3_fer.algorithms.replay_hooks import ReplayHooks
 from sb3_fer.buffers.fer import FERDictReplayBuffer, FERReplayBuffer
-from sb3_fer.validation import check_number
+from sb3_fer.validation import check_choice, check_number
 
 
 class SAC(ReplayHooks, StockSAC):
@@ -34,11 +34,36 @@ class SAC(ReplayHooks, StockSAC):
         Weight of the KL-distance term (``>= 0``; the paper has none, i.e. 1). 0 turns the term off.
     d_kl_max : float
         ``D_KL,max``: per-sample clamp of the KL term, beyond which it gives no gradient (paper: 5).
+    window_kl : {"mean", "median", "clamped_mean"}
+        Statistic of the batch's per-sample KLs reported for eq. 17: the paper's mean, the median, or
+        the mean of ``min(KL, d_kl_max)``.
+    kl_form : {"full", "mean_only"}
+        Distance rewarded by eq. 18: the paper's full ``KL(pi || pi_old)``, or only its mean part
+        ``0.5 * sum(((mu - mu_old) / sigma_old) ** 2)``, which shrinking ``sigma`` cannot raise.
+    kl_scale : {"none", "ent_coef"}
+        ``"ent_coef"`` multiplies the eq. 18 term by SAC's (detached) entropy coefficient, so the
+        exploration push fades with the temperature.
     """
 
-    def __init__(self, *args: Any, kl_coef: float = 1.0, d_kl_max: float = 5.0, **kwargs: Any) -> None:
+    WINDOW_KL = ("mean", "median", "clamped_mean")
+    KL_FORMS = ("full", "mean_only")
+    KL_SCALES = ("none", "ent_coef")
+
+    def __init__(
+        self,
+        *args: Any,
+        kl_coef: float = 1.0,
+        d_kl_max: float = 5.0,
+        window_kl: str = "mean",
+        kl_form: str = "full",
+        kl_scale: str = "none",
+        **kwargs: Any,
+    ) -> None:
         self.kl_coef = check_number("kl_coef", kl_coef, 0.0)
         self.d_kl_max = check_number("d_kl_max", d_kl_max, 0.0, low_inclusive=False)
+        self.window_kl = check_choice("window_kl", window_kl, self.WINDOW_KL)
+        self.kl_form = check_choice("kl_form", kl_form, self.KL_FORMS)
+        self.kl_scale = check_choice("kl_scale", kl_scale, self.KL_SCALES)
         super().__init__(*args, **kwargs)
 
     def _setup_model(self) -> None:
@@ -54,10 +79,10 @@ class SAC(ReplayHooks, StockSAC):
             )
         if needs_kl and self.use_sde:
             raise ValueError(
-                "use_sde=True is not supported with FER's KL term (docs/algorithm.md section 5): pass use_sde=False, "
-                "or kl_coef=0 and replay_buffer_kwargs={'d_kl_mid': None}"
+                "use_sde=True is not supported with FER's KL term (docs/algorithm.md section 5): pass "
+                "use_sde=False, or kl_coef=0 and replay_buffer_kwargs={'d_kl_mid': None}"
             )
-        # Stored even when neither eq. 17 nor eq. 18 is on, so that the fer/kl_* diagnostics are always logged.
+        # Stored even when neither eq. 17 nor eq. 18 is on, so that the fer/kl_* diagnostics are logged.
         if isinstance(buffer, FERReplayBuffer) and not self.use_sde and not buffer.stores_behaviour_policy:
             buffer.enable_behaviour_policy()
 
@@ -161,21 +186,32 @@ class SAC(ReplayHooks, StockSAC):
         """Eq. 18: ``mean(alpha log pi(a~|s) - min_i Q_i(s, a~) - kl_coef * min(KL(pi || pi_old), D_max))``.
 
         Without a FER buffer storing the behaviour policy the KL part is absent: SAC's own ``J_pi``.
-        With one, the batch mean KL is also reported to the buffer, which sizes its next window
-        from it (eq. 17).
+        With one, a statistic of the batch's KLs (``window_kl``; the paper's is the mean) is also
+        reported to the buffer, which sizes its next window from it (eq. 17).
         """
         q_values_pi = th.cat(self.critic(replay_data.observations, actions_pi), dim=1)
         min_qf_pi, _ = th.min(q_values_pi, dim=1, keepdim=True)
         per_sample_loss = ent_coef * log_prob - min_qf_pi
         if self._uses_kl:
             kl = diagonal_gaussian_kl(mean, log_std, replay_data.behaviour_mean, replay_data.behaviour_log_std)
-            batch_kl = max(kl.mean().item(), 0.0)  # float rounding can take a zero KL below 0
-            self.replay_buffer.report_kl(batch_kl)
-            for key, value in _kl_statistics(kl.detach(), batch_kl, log_std.detach(), self.d_kl_max).items():
+            detached = kl.detach()
+            batch_kl = detached.mean().item()
+            if self.window_kl == "median":
+                reported = detached.median().item()
+            elif self.window_kl == "clamped_mean":
+                reported = detached.clamp(max=self.d_kl_max).mean().item()
+            else:
+                reported = batch_kl
+            self.replay_buffer.report_kl(max(reported, 0.0))  # float rounding can take a zero KL below 0
+            for key, value in _kl_statistics(detached, max(batch_kl, 0.0), log_std.detach(), self.d_kl_max).items():
                 metrics[key].append(value)
             if self.kl_coef > 0:
+                distance = kl
+                if self.kl_form == "mean_only":
+                    distance = mean_shift_kl(mean, replay_data.behaviour_mean, replay_data.behaviour_log_std)
+                coef = self.kl_coef if self.kl_scale == "none" else self.kl_coef * ent_coef.item()
                 # Clamped per sample, then averaged: no gradient pushes a sample past D_max.
-                kl_term = kl_distance_term(kl, self.kl_coef, self.d_kl_max)
+                kl_term = kl_distance_term(distance, coef, self.d_kl_max)
                 per_sample_loss = per_sample_loss - kl_term
                 metrics["fer/kl_term"].append(kl_term.mean().item())
         return per_sample_loss.mean()

@@ -17,7 +17,7 @@ from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 from sb3_fer.algorithms import ALGOS
 from sb3_fer.buffers import get_buffer_class
 from sb3_fer.envs import ensure_registered
-from sb3_fer.zoo.hyperparams import RunConfig
+from sb3_fer.zoo.hyperparams import SB3_FER_ONLY_KEYS, RunConfig
 
 
 def wrapper_class(env_wrapper: Sequence[tuple[str, dict[str, Any]]]) -> Callable[[gym.Env], gym.Env] | None:
@@ -96,7 +96,7 @@ def build_model(
         raise ValueError(f"unknown algo {algo!r}; choose one of {', '.join(ALGOS)}")
     kwargs = copy.deepcopy(config.model_kwargs)  # SB3 mutates policy_kwargs in place
     if algo != "sac":
-        for key in ("kl_coef", "d_kl_max"):
+        for key in sorted(SB3_FER_ONLY_KEYS):
             if key in kwargs:
                 raise ValueError(f"hyperparameter {key!r} only applies to sac, not {algo}")
     buffer_class = get_buffer_class(config.buffer, dict_observations=isinstance(env.observation_space, gym.spaces.Dict))

@@ -25,7 +25,7 @@ HYPERPARAMS_DIR = Path(__file__).parent / "hyperparams"
 _RUN_KEYS = {"n_timesteps", "policy", "n_envs", "normalize", "noise_type", "noise_std", "env_wrapper"}
 _UNSUPPORTED_KEYS = {"frame_stack", "callback", "vec_env_wrapper", "normalize_kwargs"}
 # SAC-FER's own constructor arguments: not understood by stock SB3 (hence by rl_zoo3).
-SB3_FER_ONLY_KEYS = {"kl_coef", "d_kl_max"}
+SB3_FER_ONLY_KEYS = {"kl_coef", "d_kl_max", "window_kl", "kl_form", "kl_scale"}
 _FLOAT = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)[eE][-+]?\d+")
 
 
