@@ -14,9 +14,9 @@ import yaml
 
 from sb3_fer import SAC, TD3, FERReplayBuffer, PERReplayBuffer
 from sb3_fer.cli.main import main
-from sb3_fer.cli.train import resolve_config
 from sb3_fer.cli.tune import make_objective
 from sb3_fer.zoo import load_hyperparams, parse_hyperparams
+from sb3_fer.zoo.resolve import resolve_config
 
 TINY = ["-params", "policy_kwargs:dict(net_arch=[16])", "learning_starts:100", "batch_size:32"]
 TUNE = ["tune", "--algo", "sac", "--env", "Pendulum-v1", "-n", "300", "--n-evaluations", "2", "--eval-episodes", "1"]
@@ -121,6 +121,7 @@ def test_pruner_stops_a_trial_through_the_evaluation_callback():
         seed=0,
         device="cpu",
         verbose=0,
+        hyperparams=[],
     )
     args.tune_sac_params = True
     base = resolve_config("sac", "Pendulum-v1", buffer="fer", params=TINY[1:])
@@ -176,7 +177,7 @@ TRAIN = ["train", "--algo", "sac", "--env", "Pendulum-v1", "--no-progress-bar"]
         ([*TRAIN, "-conf", "missing.yml"], "missing.yml"),
         ([*TRAIN, "-conf", "no_such_module"], "no_such_module"),
         ([*TRAIN, "-n", "0"], "--n-timesteps"),
-        ([*TUNE, "--n-trials", "1", "--storage", "not-a-url"], "not-a-url"),
+        ([*TUNE, "--n-trials", "1", "--storage", "not-a-url", *TINY], "not-a-url"),
         ([*TUNE, "--n-trials", "0"], "--n-trials"),
     ],
 )

@@ -8,9 +8,8 @@ import torch as th
 from sb3_fer.benchmark.diagnostics_plots import load_diagnostics
 from sb3_fer.benchmark.writer import write_report
 from sb3_fer.cli.main import main
-from sb3_fer.cli.train import resolve_config
-from sb3_fer.zoo import load_hyperparams, parse_hyperparams
 from sb3_fer.zoo.builder import build_model, make_env_pair
+from sb3_fer.zoo.resolve import resolve_config
 from sb3_fer.zoo.variants import VARIANTS
 
 TINY = {"n_timesteps": 300, "learning_starts": 64, "batch_size": 32, "buffer_size": 1000}
@@ -27,9 +26,8 @@ EXPECTED = {
 
 
 def pendulum_config(buffer: str):
-    config = parse_hyperparams(load_hyperparams("sac", "Pendulum-v1"), TINY).with_buffer(buffer)
-    config.model_kwargs["policy_kwargs"] = dict(TINY_POLICY)
-    return config
+    params = [f"{key}:{value}" for key, value in TINY.items() if key != "n_timesteps"]
+    return resolve_config("sac", "Pendulum-v1", buffer=buffer, params=[*params, "policy_kwargs:dict(net_arch=[16])"])
 
 
 def build(buffer: str, seed: int = 0):

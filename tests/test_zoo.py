@@ -10,6 +10,7 @@ from sb3_fer.algorithms import ALGOS
 from sb3_fer.buffers import get_buffer_class
 from sb3_fer.zoo import SB3_FER_ONLY_KEYS, load_entries, load_hyperparams, parse_hyperparams, parse_override
 from sb3_fer.zoo.builder import build_model, make_env
+from sb3_fer.zoo.resolve import resolve_config
 
 PAPER_ENVS = {"Pendulum-v1", "Hopper-v5", "Walker2d-v5", "HalfCheetah-v5", "Ant-v5", "Humanoid-v5", "racetrack-v1"}
 ENTRIES = [(algo, env_id) for algo in sorted(ALGOS) for env_id in load_entries(algo)]
@@ -80,10 +81,9 @@ def test_parse_override_reads_numbers_as_a_shell_user_means_them(text, expected)
 
 
 def test_ere_anneals_over_the_run_unless_told_otherwise():
-    from sb3_fer.zoo import load_hyperparams, parse_hyperparams
     from sb3_fer.zoo.builder import build_model, make_env
 
-    config = parse_hyperparams(load_hyperparams("sac", "Pendulum-v1"), {"buffer_size": 1000}).with_buffer("ere")
+    config = resolve_config("sac", "Pendulum-v1", buffer="ere", params=["buffer_size:1000"])
     config.n_timesteps = 1234
     model = build_model("sac", make_env("Pendulum-v1", 1, 0, None), config, seed=0)
     assert model.replay_buffer.anneal_timesteps == 1234

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import inspect
+import warnings
 from collections import defaultdict
 from typing import Any
 
@@ -45,6 +47,7 @@ class SAC(ReplayHooks, StockSAC):
         exploration push fades with the temperature.
     """
 
+    KL_ARGUMENTS = ("kl_coef", "d_kl_max", "window_kl", "kl_form", "kl_scale")
     WINDOW_KL = ("mean", "median", "clamped_mean")
     KL_FORMS = ("full", "mean_only")
     KL_SCALES = ("none", "ent_coef")
@@ -70,6 +73,19 @@ class SAC(ReplayHooks, StockSAC):
         super()._setup_model()
         buffer = self.replay_buffer
         if not isinstance(buffer, (FERReplayBuffer, FERDictReplayBuffer)):
+            defaults = inspect.signature(SAC.__init__).parameters
+            changed = [
+                f"{key}={getattr(self, key)!r}"
+                for key in self.KL_ARGUMENTS
+                if getattr(self, key) != defaults[key].default
+            ]
+            if changed:
+                warnings.warn(
+                    f"{', '.join(changed)} has no effect: the KL arguments of sb3_fer.SAC act only with a "
+                    f"FERReplayBuffer, not {type(buffer).__name__}",
+                    UserWarning,
+                    stacklevel=3,
+                )
             return
         needs_kl = self.kl_coef > 0 or buffer.window.d_kl_mid is not None
         if needs_kl and isinstance(buffer, FERDictReplayBuffer):

@@ -9,13 +9,14 @@ repeated ``(env, algo, buffer, seed, step)`` rows, keeping the first.
 
 from __future__ import annotations
 
+import json
 from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from sb3_fer.benchmark.runner import RESULT_COLUMNS
+from sb3_fer.benchmark.runner import RESULT_COLUMNS, recorded_settings, settings_differences
 
 RUN_KEY = ["env", "algo", "buffer", "seed"]
 ROW_KEY = [*RUN_KEY, "step"]
@@ -114,3 +115,33 @@ def load_results(directories: Sequence[str | Path]) -> tuple[pd.DataFrame, list[
         notes.append(note)
     results = results[~duplicated].drop(columns="source").sort_values(ROW_KEY, kind="stable")
     return results.reset_index(drop=True), notes
+
+
+def check_method_settings(directories: Sequence[str | Path]) -> None:
+    """Refuse to merge runs of one (env, algo, buffer) that were made with different settings.
+
+    Compares the settings recorded in every ``DIR/runs/*.json`` (see ``sb3_fer.benchmark.runner``) run by
+    run against the first run of the same method; keys only one of two runs records are not compared.
+
+    Raises
+    ------
+    ResultsError
+        Naming the method, both runs and the first differences.
+    """
+    first_run: dict[tuple[str, str, str], tuple[str, dict[str, object]]] = {}
+    for directory in map(Path, directories):
+        for path in sorted((directory / "runs").glob("*.json")):
+            summary = json.loads(path.read_text())
+            method = (str(summary.get("env")), str(summary.get("algo")), str(summary.get("buffer")))
+            settings = recorded_settings(summary)
+            if method not in first_run:
+                first_run[method] = (str(path), settings)
+                continue
+            reference, reference_settings = first_run[method]
+            differences = settings_differences(reference_settings, settings)
+            if differences:
+                raise ResultsError(
+                    f"runs of {'/'.join(method[1:])} on {method[0]} were made with different settings: {path} vs "
+                    f"{reference}: {'; '.join(differences[:3])}. Report them separately, or pass "
+                    "--allow-mixed-settings to merge them anyway"
+                )

@@ -5,10 +5,14 @@ Layout of an output directory::
     DIR/results.csv        one row per evaluation: env, algo, buffer, seed, step, return, wall
     DIR/diagnostics.csv    one row per evaluation and logger scalar: env, algo, buffer, seed, step, name,
                            value (the scalar's mean over the steps since the previous evaluation)
-    DIR/runs/<run>.json    written when a run finishes: wall time, env steps per second, final return
+    DIR/runs/<run>.json    written when a run finishes: wall time, env steps per second, final return, and
+                           ``settings``: what defines the run (resolved hyperparameters, n_timesteps,
+                           eval_freq, eval_episodes, sb3_fer version)
 
 A run counts as done only when its JSON exists; rows (of both CSV files) of runs that were interrupted
-are dropped when the benchmark is resumed, and those runs start again from scratch. Shards (``--shard i/n``) take every
+are dropped when the benchmark is resumed, and those runs start again from scratch. A finished run is
+reused only if its settings are those asked for now: otherwise the benchmark refuses, naming the
+differences, unless told to discard the mismatched runs (which are then redone). Shards (``--shard i/n``) take every
 n-th run of the sorted grid; give each machine its own DIR and pass all of them to ``sb3-fer report``.
 """
 
@@ -24,7 +28,10 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass
 from multiprocessing import get_context
 from pathlib import Path
-from typing import cast
+from typing import TYPE_CHECKING, cast
+
+if TYPE_CHECKING:
+    from sb3_fer.zoo.hyperparams import RunConfig
 
 RESULT_COLUMNS = ("env", "algo", "buffer", "seed", "step", "return", "wall")
 DIAGNOSTIC_COLUMNS = ("env", "algo", "buffer", "seed", "step", "name", "value")
@@ -43,10 +50,62 @@ class RunSpec:
     eval_freq: int
     eval_episodes: int = 10
     conf: str | None = None
+    params: tuple[str, ...] = ()
 
     @property
     def run_id(self) -> str:
         return f"{self.env}__{self.algo}__{self.buffer}__seed{self.seed}"
+
+    def config(self) -> RunConfig:
+        """The run's resolved hyperparameters, by the same path as ``sb3-fer train``."""
+        from sb3_fer.zoo.resolve import resolve_config
+
+        return resolve_config(self.algo, self.env, self.conf, self.buffer, self.params, self.n_timesteps)
+
+    def settings(self) -> dict[str, object]:
+        """What defines the run's results (the seed and labels aside); JSON-serialisable."""
+        from sb3_fer import __version__
+
+        return {
+            "hyperparameters": json.loads(json.dumps(self.config().to_dict(), default=repr)),
+            "n_timesteps": self.n_timesteps,
+            "eval_freq": self.eval_freq,
+            "eval_episodes": self.eval_episodes,
+            "sb3_fer_version": __version__,
+        }
+
+
+class SettingsMismatch(ValueError):
+    """Finished runs in the output directory were made with other settings than the ones asked for."""
+
+
+def flatten(settings: dict[str, object], prefix: str = "") -> dict[str, object]:
+    """``{"a": {"b": 1}}`` -> ``{"a.b": 1}``."""
+    flat: dict[str, object] = {}
+    for key, value in settings.items():
+        if isinstance(value, dict):
+            flat.update(flatten(value, f"{prefix}{key}."))
+        else:
+            flat[f"{prefix}{key}"] = value
+    return flat
+
+
+def recorded_settings(summary: dict[str, object]) -> dict[str, object]:
+    """The settings a run's JSON records, flattened. Runs written before settings were recorded give
+    what they have (``n_timesteps``, ``eval_freq``, ``eval_episodes``)."""
+    settings = summary.get("settings")
+    if isinstance(settings, dict):
+        return flatten(settings)
+    return {key: summary[key] for key in ("n_timesteps", "eval_freq", "eval_episodes") if key in summary}
+
+
+def settings_differences(old: dict[str, object], new: dict[str, object]) -> list[str]:
+    """``"key (a here, b there)"`` for every key both have with different values, sorted."""
+    return [
+        f"{key} ({old[key]!r} there, {new[key]!r} now)"
+        for key in sorted(old.keys() & new.keys())
+        if old[key] != new[key]
+    ]
 
 
 def plan_runs(
@@ -59,6 +118,7 @@ def plan_runs(
     eval_episodes: int = 10,
     conf: str | None = None,
     shard: tuple[int, int] = (0, 1),
+    params: Sequence[str] = (),
 ) -> list[RunSpec]:
     """The grid, seeds first within each (env, buffer) so that partial results cover every method.
 
@@ -66,7 +126,7 @@ def plan_runs(
     """
     index, count = shard
     grid = [
-        RunSpec(env, algo, buffer, seed, n_timesteps, eval_freq, eval_episodes, conf)
+        RunSpec(env, algo, buffer, seed, n_timesteps, eval_freq, eval_episodes, conf, tuple(params))
         for seed in range(seeds)
         for env in envs
         for buffer in buffers
@@ -128,13 +188,11 @@ def execute_run(spec: RunSpec, out_dir: str) -> dict[str, object]:
     from stable_baselines3.common.evaluation import evaluate_policy
 
     from sb3_fer.benchmark.training_diagnostics import ScalarAverager
-    from sb3_fer.zoo import load_hyperparams, parse_hyperparams
     from sb3_fer.zoo.builder import build_model, make_env_pair
 
     th.set_num_threads(1)
     out = Path(out_dir)
-    config = parse_hyperparams(load_hyperparams(spec.algo, spec.env, spec.conf)).with_buffer(spec.buffer)
-    config.n_timesteps = spec.n_timesteps
+    config = spec.config()
     env, eval_env = make_env_pair(spec.env, config, spec.seed)
     assert eval_env is not None  # make_env_pair(with_eval=True) returns one
     model = build_model(spec.algo, env, config, seed=spec.seed, device="cpu")
@@ -180,6 +238,7 @@ def execute_run(spec: RunSpec, out_dir: str) -> dict[str, object]:
         "wall": time.perf_counter() - start,
         "env_steps_per_second": model.num_timesteps / learn_wall,
         "final_return": float(evaluation.last_mean_reward),
+        "settings": spec.settings(),
     }
     (out / "runs").mkdir(exist_ok=True)
     (out / "runs" / f"{spec.run_id}.json").write_text(json.dumps(summary, indent=2))
@@ -190,10 +249,48 @@ def _labels(spec: RunSpec) -> dict[str, object]:
     return {"env": spec.env, "algo": spec.algo, "buffer": spec.buffer, "seed": spec.seed}
 
 
-def run_benchmark(specs: Iterable[RunSpec], out_dir: Path, jobs: int = 1) -> list[dict[str, object]]:
-    """Run every spec not finished yet in ``out_dir``, ``jobs`` at a time (one process per run)."""
+def check_finished_settings(specs: Iterable[RunSpec], out_dir: Path, discard: bool = False) -> list[str]:
+    """Compare the finished runs of ``out_dir`` with ``specs``; returns the ids of mismatched runs.
+
+    Raises
+    ------
+    SettingsMismatch
+        Some finished run was made with other settings, and ``discard`` is False. With ``discard``,
+        their summaries are deleted instead, so that the next resume drops their rows and redoes them.
+    """
+    mismatched: dict[str, list[str]] = {}
+    for spec in specs:
+        path = out_dir / "runs" / f"{spec.run_id}.json"
+        if not path.is_file():
+            continue
+        differences = settings_differences(recorded_settings(json.loads(path.read_text())), flatten(spec.settings()))
+        if differences:
+            mismatched[spec.run_id] = differences
+    if mismatched and not discard:
+        first, differences = next(iter(mismatched.items()))
+        raise SettingsMismatch(
+            f"{len(mismatched)} finished run(s) in {out_dir} were made with other settings, e.g. {first}: "
+            f"{'; '.join(differences)}. Write to another -o, or pass --discard-mismatched to delete and redo them"
+        )
+    for run_id in mismatched:
+        (out_dir / "runs" / f"{run_id}.json").unlink()
+    return list(mismatched)
+
+
+def run_benchmark(
+    specs: Iterable[RunSpec], out_dir: Path, jobs: int = 1, discard_mismatched: bool = False
+) -> list[dict[str, object]]:
+    """Run every spec not finished yet in ``out_dir``, ``jobs`` at a time (one process per run).
+
+    Finished runs made with other settings stop the benchmark (``SettingsMismatch``), or are
+    discarded and redone with ``discard_mismatched``.
+    """
+    specs = list(specs)
     out_dir.mkdir(parents=True, exist_ok=True)
     (out_dir / "runs").mkdir(exist_ok=True)
+    discarded = check_finished_settings(specs, out_dir, discard_mismatched)
+    if discarded:
+        print(f"discarded {len(discarded)} finished runs made with other settings", flush=True)
     dropped = prune_unfinished_rows(out_dir)
     if dropped:
         print(f"resuming: dropped {dropped} rows of interrupted runs", flush=True)

@@ -16,11 +16,14 @@ from sb3_fer.benchmark.diagnostics_plots import load_diagnostics, plot_diagnosti
 from sb3_fer.benchmark.markdown import render_markdown
 from sb3_fer.benchmark.plots import plot_learning_curves
 from sb3_fer.benchmark.report import Report, ReportConfig, build_report, method_order
-from sb3_fer.benchmark.results import ResultsError, load_results
+from sb3_fer.benchmark.results import ResultsError, check_method_settings, load_results
 
 
 def write_report(
-    directories: Sequence[str | Path], out_dir: str | Path, config: ReportConfig | None = None
+    directories: Sequence[str | Path],
+    out_dir: str | Path,
+    config: ReportConfig | None = None,
+    allow_mixed_settings: bool = False,
 ) -> tuple[str, Report]:
     """Load, compute, and write ``summary.md``, the PNGs and CSV tables into ``out_dir``.
 
@@ -32,6 +35,8 @@ def write_report(
         Output folder (created).
     config : ReportConfig, optional
         Report options.
+    allow_mixed_settings : bool
+        Merge runs of one method made with different settings instead of refusing.
 
     Returns
     -------
@@ -39,6 +44,8 @@ def write_report(
         The markdown summary and the computed report.
     """
     results, notes = load_results(directories)
+    if not allow_mixed_settings:
+        check_method_settings(directories)
     report = build_report(results, config, notes)
     out_dir = Path(out_dir)
     if out_dir.exists() and not out_dir.is_dir():

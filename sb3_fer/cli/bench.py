@@ -6,6 +6,7 @@ import argparse
 from pathlib import Path
 
 from sb3_fer.cli.errors import UserError
+from sb3_fer.cli.train import PARAMS_HELP
 
 
 def _shard(text: str) -> tuple[int, int]:
@@ -40,6 +41,12 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--eval-freq", type=int, default=5000, help="env steps between evaluations")
     parser.add_argument("--eval-episodes", type=int, default=10)
     parser.add_argument("-conf", "--conf", default=None, help="hyperparameter file (default: the package's)")
+    parser.add_argument("-params", "--hyperparams", nargs="+", default=[], metavar="KEY:VALUE", help=PARAMS_HELP)
+    parser.add_argument(
+        "--discard-mismatched",
+        action="store_true",
+        help="delete and redo finished runs in -o made with other settings (default: refuse to resume)",
+    )
     parser.add_argument("-o", "--output", type=Path, required=True, help="results directory")
     parser.add_argument("--jobs", type=int, default=1, help="parallel processes (default 1)")
     parser.add_argument("--shard", type=_shard, default=(0, 1), help="run only shard i of n (0-based), e.g. 0/2")
@@ -49,8 +56,6 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     from sb3_fer.benchmark.runner import plan_runs, run_benchmark
     from sb3_fer.buffers import buffer_names
-    from sb3_fer.envs import ensure_registered
-    from sb3_fer.zoo import load_hyperparams
     from sb3_fer.zoo.variants import get_variant, variant_names
 
     for name in args.buffers:
@@ -59,9 +64,6 @@ def run(args: argparse.Namespace) -> int:
                 f"unknown buffer {name!r}; choose from {', '.join(buffer_names())} "
                 f"or the SAC-FER variants {', '.join(variant_names())}"
             )
-    for env_id in args.env:
-        ensure_registered(env_id)
-        load_hyperparams(args.algo, env_id, args.conf)
     for flag, value in (("--seeds", args.seeds), ("-n", args.n_timesteps), ("--eval-freq", args.eval_freq)):
         if value < 1:
             raise UserError(f"{flag} must be >= 1, got {value}")
@@ -77,8 +79,12 @@ def run(args: argparse.Namespace) -> int:
         args.eval_episodes,
         args.conf,
         args.shard,
+        args.hyperparams,
     )
-    summaries = run_benchmark(specs, args.output, jobs=args.jobs)
+    # Every run's entry resolves (and is validated) here, before any training starts.
+    for spec in specs:
+        spec.config()
+    summaries = run_benchmark(specs, args.output, jobs=args.jobs, discard_mismatched=args.discard_mismatched)
     for summary in summaries:
         print(
             f"done {summary['run_id']}: final return {summary['final_return']:.1f}, "

@@ -1,28 +1,24 @@
 """``sb3-fer train``: train one agent from a zoo-style hyperparameter entry, as rl-baselines3-zoo does.
 
-Also home of what ``tune`` shares with it: the common flags and ``resolve_config``, which turns
-``--algo/--env/-conf/--buffer/-params`` into a validated ``RunConfig``.
+Also home of the flags ``tune`` shares with it; both turn them into a ``RunConfig`` with
+``sb3_fer.zoo.resolve.resolve_config``, as ``bench`` does.
 """
 
 from __future__ import annotations
 
 import argparse
 import csv
-import inspect
 import re
 import sys
-from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 import yaml
-from stable_baselines3.common.buffers import ReplayBuffer
 
 from sb3_fer.algorithms import ALGOS
-from sb3_fer.buffers import buffer_names, get_buffer_class
-from sb3_fer.envs import ensure_registered
-from sb3_fer.zoo.hyperparams import SB3_FER_ONLY_KEYS, RunConfig, load_hyperparams, parse_hyperparams, parse_override
-from sb3_fer.zoo.variants import get_variant, variant_names
+from sb3_fer.buffers import buffer_names
+from sb3_fer.zoo.resolve import resolve_config
+from sb3_fer.zoo.variants import variant_names
 
 PARAMS_HELP = (
     'override hyperparameters, e.g. learning_starts:100 policy_kwargs:"dict(net_arch=[64])" '
@@ -77,68 +73,6 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.set_defaults(func=run)
 
 
-def _named_parameters(function: Any) -> tuple[set[str], bool]:
-    parameters = inspect.signature(function).parameters.values()
-    names = {p.name for p in parameters if p.kind not in (p.VAR_POSITIONAL, p.VAR_KEYWORD)} - {"self"}
-    return names, any(p.kind == p.VAR_KEYWORD for p in parameters)
-
-
-def constructor_parameters(cls: type) -> set[str]:
-    """Keyword arguments ``cls(...)`` accepts, following ``**kwargs`` up the MRO (sb3_fer.SAC -> SB3 SAC)."""
-    names: set[str] = set()
-    for klass in cls.__mro__:
-        if "__init__" in klass.__dict__:
-            own, forwards = _named_parameters(klass.__dict__["__init__"])
-            names |= own
-            if not forwards:
-                break
-    return names
-
-
-def resolve_config(
-    algo: str, env_id: str, conf: str | None = None, buffer: str | None = None, params: Sequence[str] = ()
-) -> RunConfig:
-    """The validated ``RunConfig`` of an entry with ``--buffer`` and ``-params`` applied.
-
-    Raises
-    ------
-    ValueError
-        Naming the bad value: unknown algo, env id, buffer, -params entry or hyperparameter.
-    """
-    if algo not in ALGOS:
-        raise ValueError(f"unknown algo {algo!r}; choose one of {', '.join(sorted(ALGOS))}")
-    ensure_registered(env_id)
-    entry = load_hyperparams(algo, env_id, conf)
-    overrides = dict(parse_override(item) for item in params)
-    buffer = buffer or overrides.pop("replay_buffer_class", None)
-    variant = get_variant(buffer) if buffer is not None else None
-    if variant is not None:
-        buffer = variant.buffer
-    if buffer is not None:
-        get_buffer_class(buffer)  # unknown names fail here, before anything is built
-        if buffer.lower() != parse_hyperparams(entry).buffer:
-            entry.pop("replay_buffer_kwargs", None)  # they were meant for the entry's own buffer
-        entry["replay_buffer_class"] = buffer.lower()
-    config = parse_hyperparams(entry, overrides)
-    if variant is not None:  # on top of the entry, under -params
-        config.buffer_kwargs.update({k: v for k, v in variant.buffer_kwargs.items() if k not in overrides})
-        config.model_kwargs.update({k: v for k, v in variant.model_kwargs.items() if k not in overrides})
-    algo_args = constructor_parameters(ALGOS[algo])
-    base_buffer_args = constructor_parameters(ReplayBuffer)
-    buffer_args = constructor_parameters(get_buffer_class(config.buffer)) - base_buffer_args
-    for key in list(config.model_kwargs):
-        if key in algo_args or key in SB3_FER_ONLY_KEYS:  # the latter: build_model says why for td3/ddpg
-            continue
-        if key in buffer_args:
-            config.buffer_kwargs[key] = config.model_kwargs.pop(key)
-            continue
-        raise ValueError(
-            f"unknown hyperparameter {key!r}: not an argument of {ALGOS[algo].__name__} nor of the "
-            f"{config.buffer!r} buffer ({', '.join(sorted(buffer_args)) or 'none'})"
-        )
-    return config
-
-
 def new_run_dir(root: Path, env_id: str) -> Path:
     """``root/<env>_<n>`` with ``n`` one more than the largest existing one (rl_zoo3's numbering)."""
     name = env_id.replace("/", "-")
@@ -173,13 +107,12 @@ def run(args: argparse.Namespace) -> int:
 
     from sb3_fer.zoo.builder import build_model, make_env_pair
 
-    config = resolve_config(args.algo, args.env, args.conf_file, args.buffer, args.hyperparams)
     for flag, value in (("--n-timesteps", args.n_timesteps), ("--n-envs", args.n_envs)):
         if value is not None and value < 1:
             raise ValueError(f"{flag} must be >= 1, got {value}")
     if args.eval_episodes < 1:
         raise ValueError(f"--eval-episodes must be >= 1, got {args.eval_episodes}")
-    config.n_timesteps = args.n_timesteps or config.n_timesteps
+    config = resolve_config(args.algo, args.env, args.conf_file, args.buffer, args.hyperparams, args.n_timesteps)
     config.n_envs = args.n_envs or config.n_envs
     evaluate = args.eval_freq > 0
     env, eval_env = make_env_pair(args.env, config, args.seed, with_eval=evaluate)
@@ -205,7 +138,11 @@ def run(args: argparse.Namespace) -> int:
     interrupted = False
     try:
         model.learn(
-            config.n_timesteps, callback=callback, progress_bar=not args.no_progress_bar, tb_log_name=run_dir.name
+            config.n_timesteps,
+            callback=callback,
+            progress_bar=not args.no_progress_bar,
+            # TensorBoard run names tell algorithms and buffers apart: sac_fer-window_Pendulum-v1_3_1.
+            tb_log_name=f"{args.algo}_{args.buffer or config.buffer}_{run_dir.name}",
         )
     except KeyboardInterrupt:
         interrupted = True  # as rl_zoo3: keep what was learnt so far

@@ -10,14 +10,16 @@ import argparse
 import copy
 import sys
 import time
+from collections.abc import Callable, Collection
 from pathlib import Path
 from typing import Any
 
 import yaml
 
 from sb3_fer.cli.errors import UserError
-from sb3_fer.cli.train import add_run_arguments, resolve_config
+from sb3_fer.cli.train import add_run_arguments
 from sb3_fer.zoo.hyperparams import RunConfig
+from sb3_fer.zoo.resolve import resolve_config
 
 # Search space: log-uniform as the paper's values span decades (beta1 1/3, D_KL,max 5).
 BETA1_RANGE = (0.05, 1.0)
@@ -59,19 +61,29 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.set_defaults(func=run)
 
 
-def sample_params(trial: Any, algo: str, tune_algo_params: bool) -> dict[str, Any]:
-    """One trial's parameters, by Optuna's ``suggest_*`` (names as in hyperparams files)."""
-    params = {"beta1": trial.suggest_float("beta1", *BETA1_RANGE, log=True)}
+def sample_params(trial: Any, algo: str, tune_algo_params: bool, fixed: Collection[str] = ()) -> dict[str, Any]:
+    """One trial's parameters, by Optuna's ``suggest_*`` (names as in hyperparams files).
+
+    Keys in ``fixed`` (given with ``-params``) are not sampled: the entry's resolved value is kept.
+    """
+    space: dict[str, Callable[[], Any]] = {"beta1": lambda: trial.suggest_float("beta1", *BETA1_RANGE, log=True)}
     if algo == "sac":
-        params["d_kl_max"] = trial.suggest_float("d_kl_max", *D_KL_MAX_RANGE, log=True)
+        space["d_kl_max"] = lambda: trial.suggest_float("d_kl_max", *D_KL_MAX_RANGE, log=True)
     if tune_algo_params:
-        params.update(
-            learning_rate=trial.suggest_float("learning_rate", 1e-5, 3e-3, log=True),
-            batch_size=trial.suggest_categorical("batch_size", [64, 128, 256, 512]),
-            tau=trial.suggest_categorical("tau", [0.001, 0.005, 0.01, 0.02]),
-            gamma=trial.suggest_categorical("gamma", [0.95, 0.98, 0.99, 0.995, 0.999]),
+        space.update(
+            learning_rate=lambda: trial.suggest_float("learning_rate", 1e-5, 3e-3, log=True),
+            batch_size=lambda: trial.suggest_categorical("batch_size", [64, 128, 256, 512]),
+            tau=lambda: trial.suggest_categorical("tau", [0.001, 0.005, 0.01, 0.02]),
+            gamma=lambda: trial.suggest_categorical("gamma", [0.95, 0.98, 0.99, 0.995, 0.999]),
         )
-    return params
+    return {key: suggest() for key, suggest in space.items() if key not in fixed}
+
+
+def tuned_keys(algo: str, tune_algo_params: bool, fixed: Collection[str]) -> list[str]:
+    """The names ``sample_params`` samples, in its order."""
+    keys = ["beta1", *(["d_kl_max"] if algo == "sac" else [])]
+    keys += ["learning_rate", "batch_size", "tau", "gamma"] if tune_algo_params else []
+    return [key for key in keys if key not in fixed]
 
 
 def apply_params(config: RunConfig, params: dict[str, Any]) -> RunConfig:
@@ -146,8 +158,15 @@ def make_objective(args: argparse.Namespace, base: RunConfig) -> Any:
 
     eval_freq = max(args.n_timesteps // (args.n_evaluations * base.n_envs), 1)
 
+    fixed = fixed_keys(args)
+
     def objective(trial: optuna.Trial) -> float:
-        config = apply_params(base, sample_params(trial, args.algo, args.tune_sac_params))
+        params = sample_params(trial, args.algo, args.tune_sac_params, fixed)
+        for previous in trial.study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,)):
+            if previous.params == params:
+                # A resumed or concurrent worker drew a finished trial's point again: do not train it twice.
+                raise optuna.TrialPruned(f"same parameters as finished trial {previous.number}")
+        config = apply_params(base, params)
         env, eval_env = make_env_pair(args.env, config, args.seed)
         assert eval_env is not None  # make_env_pair(with_eval=True) returns one
         model = build_model(args.algo, env, config, seed=args.seed, verbose=args.verbose, device=args.device)
@@ -169,6 +188,25 @@ def make_objective(args: argparse.Namespace, base: RunConfig) -> Any:
     return objective
 
 
+def make_sampler(name: str, n_startup_trials: int, seed: int) -> Any:
+    """Optuna's TPE or random sampler."""
+    import optuna
+
+    if name == "tpe":
+        return optuna.samplers.TPESampler(n_startup_trials=n_startup_trials, seed=seed)
+    return optuna.samplers.RandomSampler(seed=seed)
+
+
+def fixed_keys(args: argparse.Namespace) -> set[str]:
+    """Keys given with ``-params``: held at their value, never sampled."""
+    from sb3_fer.zoo import parse_override
+
+    keys = {parse_override(item)[0] for item in args.hyperparams}
+    if "replay_buffer_kwargs" in keys:  # the whole buffer kwargs are given, beta1 among them or not
+        keys.add("beta1")
+    return keys
+
+
 def run(args: argparse.Namespace) -> int:
     import optuna
 
@@ -177,13 +215,18 @@ def run(args: argparse.Namespace) -> int:
             raise UserError(f"--{flag.replace('_', '-')} must be positive, got {getattr(args, flag)}")
     if args.n_timesteps < args.n_evaluations:
         raise UserError(f"-n {args.n_timesteps} is fewer steps than --n-evaluations {args.n_evaluations}")
-    base = resolve_config(args.algo, args.env, args.conf_file, "fer", args.hyperparams)
+    # Validated with the tuning budget (a trial that would never train is refused here); the best entry
+    # keeps the file's n_timesteps, as the tuning budget is a short proxy for the real run.
+    base = resolve_config(args.algo, args.env, args.conf_file, "fer", args.hyperparams, args.n_timesteps)
+    file_timesteps = resolve_config(args.algo, args.env, args.conf_file, "fer", args.hyperparams).n_timesteps
     base.n_envs = args.n_envs or base.n_envs
-    sampler: optuna.samplers.BaseSampler
-    if args.sampler == "tpe":
-        sampler = optuna.samplers.TPESampler(n_startup_trials=args.n_startup_trials, seed=args.seed)
-    else:
-        sampler = optuna.samplers.RandomSampler(seed=args.seed)
+    fixed = fixed_keys(args)
+    tuned = tuned_keys(args.algo, args.tune_sac_params, fixed)
+    if not tuned:
+        raise UserError("every tuned parameter is fixed by -params: nothing to search")
+    held = [key for key in tuned_keys(args.algo, args.tune_sac_params, ()) if key in fixed]
+    print(f"tuning {', '.join(tuned)}" + (f"; held fixed by -params: {', '.join(held)}" if held else ""))
+    sampler = make_sampler(args.sampler, args.n_startup_trials, args.seed)
     pruner: optuna.pruners.BasePruner
     if args.pruner == "median":
         pruner = optuna.pruners.MedianPruner(
@@ -200,6 +243,10 @@ def run(args: argparse.Namespace) -> int:
         direction="maximize",
         load_if_exists=True,
     )
+    if study.trials:
+        # Resuming with the same --seed would replay the same draws: offset the sampler's seed by the
+        # trials the study already has.
+        study.sampler = make_sampler(args.sampler, args.n_startup_trials, args.seed + 100_003 * len(study.trials))
     study.optimize(make_objective(args, base), n_trials=args.n_trials, gc_after_trial=True)
 
     completed = study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,))
@@ -213,8 +260,9 @@ def run(args: argparse.Namespace) -> int:
         f"# sb3-fer tune: best of {len(completed)} completed trials of study {study_name!r} "
         f"(trial {best.number}, mean reward {best.value:.2f} after {args.n_timesteps} steps)\n"
     )
-    # The entry keeps the file's n_timesteps: the tuning budget is a short proxy for the real run.
-    entry = apply_params(base, best.params).to_dict()
+    best_config = apply_params(base, best.params)
+    best_config.n_timesteps = file_timesteps
+    entry = best_config.to_dict()
     text = header + yaml.safe_dump({args.env: entry}, sort_keys=False)
     path = args.log_folder / f"best_{name}.yml"
     path.write_text(text)

@@ -8,7 +8,6 @@ The files follow rl-baselines3-zoo's format (keyed by env id; ``policy_kwargs`` 
 from __future__ import annotations
 
 import copy
-import dataclasses
 import importlib
 import re
 from dataclasses import dataclass, field
@@ -16,8 +15,6 @@ from pathlib import Path
 from typing import Any
 
 import yaml
-
-from sb3_fer.zoo.variants import get_variant
 
 HYPERPARAMS_DIR = Path(__file__).parent / "hyperparams"
 
@@ -70,7 +67,13 @@ def load_entries(algo: str, conf: str | Path | None = None) -> dict[str, dict[st
                 f"-conf {conf!r} is neither a .yml file nor a module with `hyperparams`: {error}"
             ) from None
     with open(path) as stream:
-        entries = yaml.safe_load(stream)
+        try:
+            entries = yaml.safe_load(stream)
+        except yaml.YAMLError as error:
+            mark = getattr(error, "problem_mark", None)
+            where = f"{path}:{mark.line + 1}" if mark is not None else str(path)
+            problem = getattr(error, "problem", None) or str(error).splitlines()[0]
+            raise ValueError(f"hyperparameter file {where}: malformed YAML: {problem}") from None
     if not isinstance(entries, dict):
         raise ValueError(f"hyperparameter file {str(path)!r} is not a mapping of env ids to entries")
     return entries
@@ -116,21 +119,6 @@ class RunConfig:
     buffer: str = "uniform"
     buffer_kwargs: dict[str, Any] = field(default_factory=dict)
     model_kwargs: dict[str, Any] = field(default_factory=dict)
-
-    def with_buffer(self, name: str) -> RunConfig:
-        """The same config with another buffer or SAC-FER variant (``sb3_fer.zoo.variants``).
-
-        The entry's buffer kwargs apply only to its own buffer; a variant then overrides the keys it names.
-        """
-        variant = get_variant(name)
-        if variant is not None:
-            config = self.with_buffer(variant.buffer)
-            config.buffer_kwargs.update(variant.buffer_kwargs)
-            config.model_kwargs.update(variant.model_kwargs)
-            return config
-        if name == self.buffer:
-            return copy.deepcopy(self)
-        return dataclasses.replace(copy.deepcopy(self), buffer=name, buffer_kwargs={})
 
     def to_dict(self) -> dict[str, Any]:
         """Back to a zoo-style entry (the effective hyperparameters saved next to a trained model)."""
