@@ -5,6 +5,10 @@ stock SB3 algorithms, whose constructors reject sb3-fer's own keys. So the modul
 ``sb3_fer.zoo.sac``/``td3``/``ddpg`` expose the YAML content with real objects instead of strings and
 without ``SB3_FER_ONLY_KEYS``: rl_zoo3 runs get FER sampling (and eq. 17's window is inert, since
 stock SB3 reports no KL), but not the KL-distance term of eq. 18.
+
+The modules ``sb3_fer.zoo.<algo>_<buffer>`` (``sac_per``, ``td3_ere``, ``ddpg_cer``, ...) are the same
+entries switched to another buffer, with that buffer's default arguments, as ``--buffer`` does for
+``sb3-fer train``. Stock SB3 algorithms cannot feed PER's priorities back: PER warns once then.
 """
 
 from __future__ import annotations
@@ -15,9 +19,20 @@ from sb3_fer.buffers import get_buffer_class
 from sb3_fer.zoo.hyperparams import SB3_FER_ONLY_KEYS, _evaluate, load_entries
 
 
-def rl_zoo_entry(entry: dict[str, Any]) -> dict[str, Any]:
-    """One YAML entry as rl_zoo3 needs it: buffer name -> class, kwargs strings -> dicts, no sb3-fer keys."""
+def rl_zoo_entry(entry: dict[str, Any], buffer: str | None = None) -> dict[str, Any]:
+    """One YAML entry as rl_zoo3 needs it: buffer name -> class, kwargs strings -> dicts, no sb3-fer keys.
+
+    ``buffer`` switches the entry to another registered buffer; the entry's buffer kwargs are then
+    dropped (they belong to its own buffer), and a schedule over the run (ERE's ``anneal_timesteps``)
+    is set to the entry's ``n_timesteps``.
+    """
     converted = {key: value for key, value in entry.items() if key not in SB3_FER_ONLY_KEYS}
+    if buffer is not None and buffer != converted.get("replay_buffer_class"):
+        converted["replay_buffer_class"] = buffer
+        converted.pop("replay_buffer_kwargs", None)
+        run_length_kwarg = getattr(get_buffer_class(buffer), "run_length_kwarg", None)
+        if run_length_kwarg is not None:
+            converted["replay_buffer_kwargs"] = {run_length_kwarg: int(float(converted["n_timesteps"]))}
     for key in ("policy_kwargs", "replay_buffer_kwargs"):
         if key in converted:
             converted[key] = _evaluate(converted[key], key)
@@ -26,6 +41,6 @@ def rl_zoo_entry(entry: dict[str, Any]) -> dict[str, Any]:
     return converted
 
 
-def rl_zoo_hyperparams(algo: str) -> dict[str, dict[str, Any]]:
+def rl_zoo_hyperparams(algo: str, buffer: str | None = None) -> dict[str, dict[str, Any]]:
     """All entries of ``hyperparams/<algo>.yml`` converted by ``rl_zoo_entry``, keyed by env id."""
-    return {env_id: rl_zoo_entry(entry) for env_id, entry in load_entries(algo).items()}
+    return {env_id: rl_zoo_entry(entry, buffer) for env_id, entry in load_entries(algo).items()}
