@@ -22,7 +22,11 @@ EXPECTED = {
     "fer-eq17": (0.0, 5.0, 1.0, 1 / 3),
     "fer-eq18": (1.0, 5.0, None, 1 / 3),
     "fer-window-narrow": (0.0, 5.0, None, 1 / 9),
+    "fer-robust": (1.0, 5.0, 1.0, 1 / 3),
+    "fer-weak-kl": (0.1, 5.0, 1.0, 1 / 3),
 }
+# And the repair options of the candidates: (window_kl, kl_form, kl_scale).
+REPAIR = {"fer-robust": ("median", "mean_only", "ent_coef"), "fer-weak-kl": ("median", "full", "none")}
 
 
 def pendulum_config(buffer: str):
@@ -49,6 +53,7 @@ def test_variant_builds_the_configuration_it_names(name):
     assert (model.kl_coef, model.d_kl_max) == (kl_coef, d_kl_max)
     assert buffer.window.d_kl_mid == d_kl_mid
     assert buffer.beta1 == pytest.approx(beta1)
+    assert (model.window_kl, model.kl_form, model.kl_scale) == REPAIR.get(name, ("mean", "full", "none"))
     # The same through the train/tune path, and -params still wins over the variant.
     config = resolve_config("sac", "Pendulum-v1", buffer=name, params=["kl_coef:0.25", "beta1:0.5"])
     assert config.buffer == "fer" and config.model_kwargs["kl_coef"] == 0.25

@@ -44,6 +44,28 @@ VARIANTS: dict[str, Variant] = {
 }
 
 
+# Repair candidates (issue #11), defined before any of them was run: the ablation showed the eq. 18 term
+# alone collapsing on racetrack (per-sample KLs past D_max for half the batch, ent_coef held high) and
+# eq. 17 fed by the outlier-dominated batch mean pinning the window low on Pendulum.
+VARIANTS.update(
+    {
+        "fer-robust": Variant(
+            "fer",
+            "repair candidate: eq. 17 fed by the batch median KL; eq. 18 on the mean shift only "
+            "(no reward for shrinking the std), scaled by SAC's entropy coefficient",
+            {"d_kl_mid": 1.0},
+            {"kl_coef": 1.0, "d_kl_max": 5.0, "window_kl": "median", "kl_form": "mean_only", "kl_scale": "ent_coef"},
+        ),
+        "fer-weak-kl": Variant(
+            "fer",
+            "repair candidate: eq. 17 fed by the batch median KL; the paper's eq. 18 term at a tenth of its weight",
+            {"d_kl_mid": 1.0},
+            {"kl_coef": 0.1, "d_kl_max": 5.0, "window_kl": "median"},
+        ),
+    }
+)
+
+
 def variant_names() -> list[str]:
     """Names of the variants, in definition order."""
     return list(VARIANTS)
