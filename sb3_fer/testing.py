@@ -52,7 +52,7 @@ def _timeout(t: np.ndarray, env: np.ndarray) -> np.ndarray:
 def make_buffer(name: str, size: int = 50, n_envs: int = 1, optimize_memory_usage: bool = False, **kwargs: Any) -> Any:
     """The buffer registered as ``name`` on the counter spaces (CPU)."""
     buffer_class = get_buffer_class(name)
-    return buffer_class(
+    buffer = buffer_class(
         size,
         OBS_SPACE,
         ACT_SPACE,
@@ -62,6 +62,9 @@ def make_buffer(name: str, size: int = 50, n_envs: int = 1, optimize_memory_usag
         handle_timeout_termination=not optimize_memory_usage,  # SB3 refuses both at once
         **kwargs,
     )
+    if hasattr(buffer, "priorities_fed_back"):
+        buffer.priorities_fed_back = True  # sampled without an algorithm on purpose: no PER warning
+    return buffer
 
 
 def fill(buffer: Any, n_steps: int, start: int = 0) -> None:

@@ -18,7 +18,7 @@ ALPHA, EPS = 0.6, 1e-6
 
 def make_buffer(counter_spaces, buffer_size, n_envs=1, **kwargs):
     buffer = PERReplayBuffer(buffer_size * n_envs, *counter_spaces, device="cpu", n_envs=n_envs, **kwargs)
-    buffer.warn_after_samples = 10**9  # these tests sample without an algorithm on purpose
+    buffer.priorities_fed_back = True  # these tests sample without an algorithm on purpose
     return buffer
 
 
@@ -294,14 +294,13 @@ def test_stock_sac_trains_and_warns_once():
     env, kwargs = small_sac()
     model = SAC("MlpPolicy", env, replay_buffer_class=PERReplayBuffer, **kwargs)
     assert isinstance(model.replay_buffer, PERReplayBuffer) and model.replay_buffer.n_envs == 2
-    model.replay_buffer.warn_after_samples = 20
     before = [p.detach().clone() for p in model.policy.parameters()]
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         model.learn(400)
     ours = [w for w in caught if issubclass(w.category, UserWarning) and "update_priorities" in str(w.message)]
     assert len(ours) == 1
-    assert all(name in str(ours[0].message) for name in ("sb3_fer.SAC", "sb3_fer.TD3", "sb3_fer.DDPG"))
+    assert "sampled by SAC" in str(ours[0].message) and "Use sb3_fer.SAC instead" in str(ours[0].message)
     assert model.replay_buffer.pos == 200
     assert any(not th.equal(a, b) for a, b in zip(before, model.policy.parameters()))
 
@@ -309,12 +308,11 @@ def test_stock_sac_trains_and_warns_once():
 def test_sb3_fer_sac_updates_priorities_without_warning():
     env, kwargs = small_sac()
     model = sb3_fer.SAC("MlpPolicy", env, replay_buffer_class=PERReplayBuffer, **kwargs)
-    model.replay_buffer.warn_after_samples = 20
     with warnings.catch_warnings():
         warnings.filterwarnings("error", message=".*update_priorities", category=UserWarning)
         model.learn(400)
     buffer = model.replay_buffer
-    assert buffer._priorities_updated and buffer.beta > buffer.beta0
+    assert buffer.priorities_fed_back and buffer.beta > buffer.beta0
     assert len(np.unique(buffer.tree.get(np.arange(400)))) > 100
 
 

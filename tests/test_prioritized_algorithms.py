@@ -45,7 +45,6 @@ def test_per_aware_algorithms_update_priorities_and_anneal_beta(algo):
 def test_stock_sac_with_per_still_trains_but_warns_once():
     env = make_vec_env("Pendulum-v1", n_envs=1, seed=0)
     model = sb3.SAC("MlpPolicy", env, replay_buffer_class=PERReplayBuffer, **small())
-    model.replay_buffer.warn_after_samples = 50
     with pytest.warns(UserWarning, match="sb3_fer.SAC") as record:
         model.learn(300)
     assert sum("update_priorities" in str(w.message) for w in record) == 1

@@ -10,6 +10,11 @@ buffer that offers nothing extra the loop does exactly what SB3's does (bit for 
   priorities' TD errors ``mean_i |Q_i - y|``.
 - ``_after_critic_step(data, td_errors)``: feed those TD errors back (``update_priorities``).
 - ``_record_replay``: the buffer's scalars (``per/beta``, ``fer/sigma``, ...) for the logger.
+
+And at construction, ``_setup_model`` hands the algorithm's ``n_steps`` and ``gamma`` to a buffer of
+the package (SB3 builds its own ``NStepReplayBuffer`` only when no ``replay_buffer_class`` is given,
+and otherwise warns that ``n_steps`` is ignored), and tells a prioritized buffer that its
+priorities will be fed back.
 """
 
 from __future__ import annotations
@@ -22,14 +27,43 @@ import torch.nn.functional as F
 
 from sb3_fer.algorithms.prioritized import anneal_beta, is_prioritized, weighted_critic_loss
 from sb3_fer.algorithms.window_logging import record_window
+from sb3_fer.buffers.gather import FlatGather
 
 
 class ReplayHooks:
     """Mixin for SB3 off-policy algorithms; put it before the SB3 class in the bases."""
 
     replay_buffer: Any
+    replay_buffer_class: Any
+    replay_buffer_kwargs: dict[str, Any]
     logger: Any
+    n_steps: int
+    gamma: float
     _current_progress_remaining: float
+
+    def _setup_model(self) -> None:
+        n_steps = getattr(self, "n_steps", 1)
+        takes_n_steps = self.replay_buffer_class is not None and issubclass(self.replay_buffer_class, FlatGather)
+        if n_steps > 1 and takes_n_steps:
+            given = {
+                key: self.replay_buffer_kwargs[key] for key in ("n_steps", "gamma") if key in self.replay_buffer_kwargs
+            }
+            wanted = {"n_steps": n_steps, "gamma": self.gamma}
+            if any(given[key] != wanted[key] for key in given):
+                raise ValueError(
+                    f"replay_buffer_kwargs {given} contradict the algorithm's n_steps={n_steps}, gamma={self.gamma}"
+                )
+            self.replay_buffer_kwargs = {**self.replay_buffer_kwargs, **wanted}
+            # SB3 would warn that n_steps is ignored with a custom buffer class: here it is not.
+            self.n_steps = 1
+            try:
+                super()._setup_model()  # type: ignore[misc]
+            finally:
+                self.n_steps = n_steps
+        else:
+            super()._setup_model()  # type: ignore[misc]
+        if self._prioritized:
+            self.replay_buffer.priorities_fed_back = True
 
     @property
     def _prioritized(self) -> bool:

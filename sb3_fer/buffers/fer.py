@@ -11,7 +11,7 @@ from stable_baselines3.common.type_aliases import DictReplayBufferSamples, Repla
 from stable_baselines3.common.vec_env import VecNormalize
 
 from sb3_fer.buffers.focused_window import FocusedWindow, truncated_half_normal_ages
-from sb3_fer.buffers.gather import flat_indices, gather_transitions, take_flat, to_tensor
+from sb3_fer.buffers.gather import FlatGather, flat_indices, gather_transitions, take_flat, to_tensor
 from sb3_fer.buffers.rows import check_not_empty, n_valid_rows, rows_from_ages
 from sb3_fer.validation import check_buffer_arguments, check_int
 
@@ -75,7 +75,7 @@ class _FocusedSampling(_BufferBase):
         return rows_from_ages(self, ages)
 
 
-class FERReplayBuffer(_FocusedSampling, ReplayBuffer):
+class FERReplayBuffer(_FocusedSampling, FlatGather, ReplayBuffer):
     """Replay buffer sampling from a half-normal window centred on the newest transition.
 
     Drop-in for SB3's ``ReplayBuffer``: ``SAC("MlpPolicy", env, replay_buffer_class=FERReplayBuffer)``.
@@ -94,6 +94,8 @@ class FERReplayBuffer(_FocusedSampling, ReplayBuffer):
         Clipping range of ``D_KL,mid / D_KL``.
     kl_smoothing : float
         EMA coefficient applied to reported batch KLs.
+    n_steps, gamma
+        n-step returns (``sb3_fer.buffers.gather.FlatGather``); default 1-step.
     """
 
     def __init__(
@@ -154,16 +156,16 @@ class FERReplayBuffer(_FocusedSampling, ReplayBuffer):
         self, batch_inds: np.ndarray, env: VecNormalize | None = None
     ) -> FERReplayBufferSamples | ReplayBufferSamples:
         indices = flat_indices(self, batch_inds)
-        observations, actions, next_observations, dones, rewards = gather_transitions(self, indices, env)
+        observations, actions, next_observations, dones, rewards, discounts = gather_transitions(self, indices, env)
         if self.behaviour_mean is None or self.behaviour_log_std is None:
-            return ReplayBufferSamples(observations, actions, next_observations, dones, rewards)
+            return ReplayBufferSamples(observations, actions, next_observations, dones, rewards, discounts)
         return FERReplayBufferSamples(
             observations,
             actions,
             next_observations,
             dones,
             rewards,
-            discounts=None,
+            discounts=discounts,
             behaviour_mean=to_tensor(self, take_flat(self, self.behaviour_mean, indices)),
             behaviour_log_std=to_tensor(self, take_flat(self, self.behaviour_log_std, indices)),
         )
@@ -183,9 +185,12 @@ class FERDictReplayBuffer(_FocusedSampling, DictReplayBuffer):
         d_kl_mid: float | str | None = 1.0,
         ratio_bounds: tuple[float, float] = (1.0 / 3.0, 3.0),
         kl_smoothing: float = 0.05,
+        n_steps: int = 1,
         **kwargs: Any,
     ) -> None:
         check_buffer_arguments("FERDictReplayBuffer", args, kwargs, dict_space=True)
+        if check_int("n_steps", n_steps, 1) > 1:
+            raise ValueError(f"n_steps={n_steps}: n-step returns are not supported for Dict observations (nor by SB3)")
         if kwargs.get("optimize_memory_usage") or (len(args) > 5 and args[5]):
             raise ValueError("optimize_memory_usage=True is not supported by FERDictReplayBuffer (nor by SB3's)")
         self.window = FocusedWindow(beta1, d_kl_mid, ratio_bounds, kl_smoothing)

@@ -7,6 +7,9 @@ sum tree's leaf) is ``row * n_envs + env``: a ``(buffer_size * n_envs, ...)`` re
 is a view, so a batch is one ``take`` per field, where SB3's ``_get_samples`` indexes with two index
 arrays and then copies the result once more into a tensor.
 
+n-step returns (``FlatGather``'s ``n_steps``) are read from the same arrays at sample time
+(``sb3_fer.buffers.n_step``).
+
 Contract
 --------
 Same fields, dtypes, shapes and values as SB3 2.9.2's ``ReplayBuffer._get_samples`` for the same
@@ -25,6 +28,9 @@ import torch as th
 from stable_baselines3.common.buffers import ReplayBuffer
 from stable_baselines3.common.type_aliases import ReplayBufferSamples
 from stable_baselines3.common.vec_env import VecNormalize
+
+from sb3_fer.buffers.n_step import n_step_windows
+from sb3_fer.validation import check_int, check_number
 
 
 def flat_indices(buffer: ReplayBuffer, rows: np.ndarray) -> np.ndarray:
@@ -46,8 +52,13 @@ def take_flat(buffer: ReplayBuffer, array: np.ndarray, indices: np.ndarray) -> n
 
 def gather_transitions(
     buffer: ReplayBuffer, indices: np.ndarray, env: VecNormalize | None = None
-) -> tuple[th.Tensor, th.Tensor, th.Tensor, th.Tensor, th.Tensor]:
-    """``(observations, actions, next_observations, dones, rewards)`` of the flat ``indices``, as tensors.
+) -> tuple[th.Tensor, th.Tensor, th.Tensor, th.Tensor, th.Tensor, th.Tensor | None]:
+    """``(observations, actions, next_observations, dones, rewards, discounts)`` of the flat ``indices``.
+
+    With ``buffer.n_steps > 1`` (``FlatGather``'s argument) ``rewards`` are n-step returns and
+    ``next_observations``/``dones`` those of each window's last transition
+    (``sb3_fer.buffers.n_step``), and ``discounts`` is ``gamma ** window_length``; otherwise
+    ``discounts`` is None, as in SB3.
 
     Parameters
     ----------
@@ -62,26 +73,34 @@ def gather_transitions(
     -------
     tuple of th.Tensor
         Shapes ``(batch, *obs_shape)``, ``(batch, action_dim)``, ``(batch, *obs_shape)``, ``(batch, 1)``,
-        ``(batch, 1)``.
+        ``(batch, 1)`` and ``(batch, 1)`` or None.
     """
+    n_steps = getattr(buffer, "n_steps", 1)
+    discounts = None
+    if n_steps > 1:
+        last, rewards, discounts = n_step_windows(buffer, indices, n_steps, buffer.gamma, env)  # type: ignore[attr-defined]
+    else:
+        last = indices
+        rewards = buffer._normalize_reward(buffer.rewards.reshape(-1).take(indices).reshape(-1, 1), env)
     if buffer.optimize_memory_usage:
-        next_indices = indices + buffer.n_envs
+        next_indices = last + buffer.n_envs
         next_indices[next_indices >= buffer.buffer_size * buffer.n_envs] -= buffer.buffer_size * buffer.n_envs
         next_obs = take_flat(buffer, buffer.observations, next_indices)
     else:
-        next_obs = take_flat(buffer, buffer.next_observations, indices)
-    dones = buffer.dones.reshape(-1).take(indices)
-    dones *= 1 - buffer.timeouts.reshape(-1).take(indices)
+        next_obs = take_flat(buffer, buffer.next_observations, last)
+    dones = buffer.dones.reshape(-1).take(last)
+    dones *= 1 - buffer.timeouts.reshape(-1).take(last)
     # Array observations (the only ones stored here): SB3's _normalize_obs returns an array for an array.
     data = (
         cast(np.ndarray, buffer._normalize_obs(take_flat(buffer, buffer.observations, indices), env)),
         take_flat(buffer, buffer.actions, indices),
         cast(np.ndarray, buffer._normalize_obs(next_obs, env)),
         dones.reshape(-1, 1),
-        buffer._normalize_reward(buffer.rewards.reshape(-1).take(indices).reshape(-1, 1), env),
+        rewards,
     )
-    observations, actions, next_observations, dones_column, rewards = (to_tensor(buffer, array) for array in data)
-    return observations, actions, next_observations, dones_column, rewards
+    observations, actions, next_observations, dones_column, reward_column = (to_tensor(buffer, a) for a in data)
+    discount_column = None if discounts is None else to_tensor(buffer, discounts)
+    return observations, actions, next_observations, dones_column, reward_column, discount_column
 
 
 def to_tensor(buffer: ReplayBuffer, array: np.ndarray) -> th.Tensor:
@@ -92,11 +111,32 @@ def to_tensor(buffer: ReplayBuffer, array: np.ndarray) -> th.Tensor:
 
 
 class FlatGather:
-    """Mixin for ``ReplayBuffer`` subclasses: ``_get_samples`` by :func:`gather_transitions`.
+    """Mixin for ``ReplayBuffer`` subclasses: ``_get_samples`` by :func:`gather_transitions`, n-step too.
 
     Put it before ``ReplayBuffer`` in the bases. The env column is drawn as SB3 draws it, so for a
     fixed seed the batch is the one SB3's ``_get_samples`` would return, only gathered faster.
+
+    Parameters
+    ----------
+    *args, **kwargs
+        Those of ``stable_baselines3.common.buffers.ReplayBuffer``.
+    n_steps : int
+        Length of the n-step returns, ``>= 1`` (1: one-step transitions, as SB3's ``ReplayBuffer``).
+        With ``n_steps > 1`` the buffer samples what SB3's ``NStepReplayBuffer`` does; like it, it
+        refuses ``optimize_memory_usage``.
+    gamma : float
+        Discount of the n-step returns, in ``(0, 1]``; the algorithm's own ``gamma``.
     """
+
+    def __init__(self, *args: Any, n_steps: int = 1, gamma: float = 0.99, **kwargs: Any) -> None:
+        self.n_steps = check_int("n_steps", n_steps, 1)
+        self.gamma = check_number("gamma", gamma, 0.0, 1.0, low_inclusive=False)
+        super().__init__(*args, **kwargs)
+        if self.n_steps > 1 and getattr(self, "optimize_memory_usage", False):
+            raise ValueError(
+                f"n_steps={self.n_steps} is not supported with optimize_memory_usage=True (nor by SB3's "
+                "NStepReplayBuffer): pass optimize_memory_usage=False, or n_steps=1"
+            )
 
     def _get_samples(self, batch_inds: np.ndarray, env: VecNormalize | None = None) -> ReplayBufferSamples:
         buffer: Any = self

@@ -15,6 +15,7 @@ Invariants
 
 from __future__ import annotations
 
+import inspect
 import warnings
 from typing import Any, NamedTuple
 
@@ -23,7 +24,7 @@ import torch as th
 from stable_baselines3.common.buffers import ReplayBuffer
 from stable_baselines3.common.vec_env import VecNormalize
 
-from sb3_fer.buffers.gather import gather_transitions, to_tensor
+from sb3_fer.buffers.gather import FlatGather, gather_transitions, to_tensor
 from sb3_fer.buffers.rows import check_not_empty
 from sb3_fer.buffers.sum_tree import SumTree
 from sb3_fer.validation import check_buffer_arguments, check_int, check_number
@@ -52,12 +53,13 @@ class PrioritizedReplayBufferSamples(NamedTuple):
     indices: np.ndarray
 
 
-class PERReplayBuffer(ReplayBuffer):
+class PERReplayBuffer(FlatGather, ReplayBuffer):
     """SB3 replay buffer with proportional prioritized sampling and importance-sampling weights.
 
-    Use it with ``sb3_fer.SAC``, ``sb3_fer.TD3`` or ``sb3_fer.DDPG``, which weight the critic loss by
+    Use it with ``sb3_fer.SAC``, ``TD3``, ``DDPG`` or ``DQN``, which weight the critic loss by
     ``weights``, call ``update_priorities`` and anneal ``beta`` to 1. Stock SB3 algorithms accept it
-    but do neither; the buffer warns once when that is detected (see ``warn_after_samples``).
+    but do neither; the buffer warns at its first ``sample()``, naming the sb3_fer class to use,
+    unless ``priorities_fed_back`` was set (the sb3_fer algorithms set it; so may a custom loop).
 
     Parameters
     ----------
@@ -70,6 +72,9 @@ class PERReplayBuffer(ReplayBuffer):
         Initial importance-sampling exponent, in ``[0, 1]``. Default 0.4.
     eps : float
         Added to ``|delta|`` so no transition gets priority 0, ``> 0``. Default 1e-6.
+    n_steps, gamma
+        n-step returns (``sb3_fer.buffers.gather.FlatGather``); the priorities are then the n-step TD
+        errors the algorithm feeds back. Default 1-step.
 
     Attributes
     ----------
@@ -77,12 +82,12 @@ class PERReplayBuffer(ReplayBuffer):
         Current importance-sampling exponent (starts at ``beta0``); algorithms anneal it to 1.
     max_priority : float
         Largest priority given so far; the priority of new transitions.
-    warn_after_samples : int
-        Number of ``sample`` calls without any ``update_priorities`` after which the buffer warns
-        that the algorithm does not feed priorities back (class default 1000; set on an instance).
+    priorities_fed_back : bool
+        Whether whoever samples the buffer will call ``update_priorities``; set by the sb3_fer
+        algorithms (and by the first ``update_priorities``). False makes the first ``sample()`` warn.
     """
 
-    warn_after_samples: int = 1000
+    priorities_fed_back: bool = False
 
     def __init__(self, *args: Any, alpha: float = 0.6, beta0: float = 0.4, eps: float = 1e-6, **kwargs: Any) -> None:
         check_buffer_arguments("PERReplayBuffer", args, kwargs)
@@ -96,8 +101,6 @@ class PERReplayBuffer(ReplayBuffer):
         # -1: never written; the first write makes it 0, so ids equal leaves until a slot is reused.
         self._row_version = np.full(self.buffer_size, -1, dtype=np.int64)
         self._env_offsets = np.arange(self.n_envs, dtype=np.int64)
-        self._n_sample_calls = 0
-        self._priorities_updated = False
         self._warned = False
 
     @property
@@ -187,13 +190,11 @@ class PERReplayBuffer(ReplayBuffer):
         """
         batch_size = check_int("batch_size", batch_size, 1)
         check_not_empty(self)
-        self._n_sample_calls += 1
-        if not self._priorities_updated and not self._warned and self._n_sample_calls >= self.warn_after_samples:
+        if not self.priorities_fed_back and not self._warned:
             self._warned = True
             warnings.warn(
-                f"PERReplayBuffer was sampled {self._n_sample_calls} times but update_priorities() was never "
-                "called: the algorithm neither feeds TD errors back nor uses the IS weights, so this is not "
-                "prioritized replay. Use sb3_fer.SAC, sb3_fer.TD3 or sb3_fer.DDPG.",
+                f"PERReplayBuffer is sampled by {_caller_name()}, which does not call update_priorities() nor use "
+                f"the IS weights: this is not prioritized replay. Use {_sb3_fer_class(_caller_name())}.",
                 UserWarning,
                 stacklevel=2,
             )
@@ -219,14 +220,14 @@ class PERReplayBuffer(ReplayBuffer):
         self, leaves: np.ndarray, weights: np.ndarray, indices: np.ndarray, env: VecNormalize | None
     ) -> PrioritizedReplayBufferSamples:
         # A leaf is the flat index row * n_envs + env of sb3_fer.buffers.gather.
-        observations, actions, next_observations, dones, rewards = gather_transitions(self, leaves, env)
+        observations, actions, next_observations, dones, rewards, discounts = gather_transitions(self, leaves, env)
         return PrioritizedReplayBufferSamples(
             observations,
             actions,
             next_observations,
             dones,
             rewards,
-            discounts=None,
+            discounts=discounts,
             weights=to_tensor(self, weights),
             indices=indices,
         )
@@ -258,7 +259,7 @@ class PERReplayBuffer(ReplayBuffer):
         np.power(priorities, self.alpha, out=priorities)
         if not np.isfinite(priorities).all():
             raise ValueError(f"td_errors too large: (|td_error| + eps) ** {self.alpha} overflows")
-        self._priorities_updated = True
+        self.priorities_fed_back = True
         versions, leaves = np.divmod(ids.astype(np.int64, copy=False), self.tree.capacity)
         rows = leaves // self.n_envs if self.n_envs > 1 else leaves
         fresh = self._row_version.take(rows) == versions
@@ -269,3 +270,21 @@ class PERReplayBuffer(ReplayBuffer):
         np.maximum(priorities, _MIN_PRIORITY, out=priorities)
         self.max_priority = max(self.max_priority, float(priorities.max()))
         self.tree._write(leaves, priorities)
+
+
+_PER_AWARE = ("SAC", "TD3", "DDPG", "DQN")
+
+
+def _caller_name() -> str:
+    """Class name of the object whose method called ``PERReplayBuffer.sample`` (the algorithm), if any."""
+    frame = inspect.currentframe()
+    caller = frame.f_back.f_back if frame is not None and frame.f_back is not None else None
+    owner = caller.f_locals.get("self") if caller is not None else None
+    return type(owner).__name__ if owner is not None else "the caller"
+
+
+def _sb3_fer_class(name: str) -> str:
+    """``sb3_fer.<name>`` for the algorithms the package has a PER-aware version of, else all of them."""
+    if name in _PER_AWARE:
+        return f"sb3_fer.{name} instead"
+    return ", ".join(f"sb3_fer.{algo}" for algo in _PER_AWARE) + ", or call update_priorities() yourself"

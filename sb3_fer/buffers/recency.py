@@ -95,6 +95,8 @@ class EREReplayBuffer(FlatGather, ReplayBuffer):
         ``K``, ``>= 1``.
     anneal_timesteps : int or None
         Transitions over which ``eta`` goes from ``eta0`` to 1 (``>= 0``); ``None`` or 0 = no annealing.
+    n_steps, gamma
+        n-step returns (``sb3_fer.buffers.gather.FlatGather``); default 1-step.
     """
 
     # sb3-fer's trainer fills this constructor argument with the run's length unless it is given.
@@ -169,6 +171,8 @@ class CERReplayBuffer(FlatGather, ReplayBuffer):
     buffer_size, observation_space, action_space, device, n_envs, optimize_memory_usage,
     handle_timeout_termination
         As in ``stable_baselines3.common.buffers.ReplayBuffer``.
+    n_steps, gamma
+        n-step returns (``sb3_fer.buffers.gather.FlatGather``); default 1-step.
     """
 
     def __init__(self, *args: Any, **kwargs: Any) -> None:
