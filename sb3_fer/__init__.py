@@ -1,6 +1,6 @@
 """sb3-fer: Focused Experience Replay (Kong, Nahrendra, Paek, IEEE Access 2021) for Stable-Baselines3."""
 
-from sb3_fer.algorithms import DDPG, SAC, TD3
+from sb3_fer.algorithms import DDPG, DQN, SAC, TD3
 from sb3_fer.buffers import (
     CERReplayBuffer,
     EREReplayBuffer,
@@ -16,6 +16,7 @@ __version__ = "0.1.0"
 
 __all__ = [
     "DDPG",
+    "DQN",
     "SAC",
     "TD3",
     "CERReplayBuffer",

@@ -74,9 +74,13 @@ class ReplayHooks:
             anneal_beta(self.replay_buffer, self._current_progress_remaining)
 
     def _critic_loss(
-        self, current_q_values: Sequence[th.Tensor], target_q_values: th.Tensor, replay_data: Any
+        self,
+        current_q_values: Sequence[th.Tensor],
+        target_q_values: th.Tensor,
+        replay_data: Any,
+        loss: str = "mse",
     ) -> tuple[th.Tensor, th.Tensor | None]:
-        """Critic loss summed over critics, and the TD errors to feed back (None without priorities).
+        """TD loss summed over critics, and the TD errors to feed back (None without priorities).
 
         Parameters
         ----------
@@ -86,12 +90,15 @@ class ReplayHooks:
             Shape ``(batch, 1)``, no gradient.
         replay_data : NamedTuple
             The sampled batch (``weights`` with a prioritized buffer).
+        loss : {"mse", "huber"}
+            SB3's ``mse_loss`` (SAC, TD3, DDPG) or ``smooth_l1_loss`` (DQN).
         """
         if self._prioritized:
-            return weighted_critic_loss(current_q_values, target_q_values, replay_data.weights)
-        loss = sum(F.mse_loss(current_q, target_q_values) for current_q in current_q_values)
-        assert isinstance(loss, th.Tensor)
-        return loss, None
+            return weighted_critic_loss(current_q_values, target_q_values, replay_data.weights, loss)
+        loss_fn = F.smooth_l1_loss if loss == "huber" else F.mse_loss
+        total = sum(loss_fn(current_q, target_q_values) for current_q in current_q_values)
+        assert isinstance(total, th.Tensor)
+        return total, None
 
     def _after_critic_step(self, replay_data: Any, td_errors: th.Tensor | None) -> None:
         if td_errors is not None:
