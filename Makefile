@@ -35,7 +35,8 @@ GYMNASIUM_FLOOR ?= 1.2.3
 FLOOR_VENV := .venv-floor
 FLOOR_TESTS := tests/test_stock_equality.py tests/test_gather.py tests/test_buffer_contract.py \
 	tests/test_sac_fer.py tests/test_prioritized_algorithms.py tests/test_fer_buffer.py \
-	tests/test_per_buffer.py tests/test_recency_buffers.py tests/test_focused_window.py tests/test_variants.py
+	tests/test_per_buffer.py tests/test_recency_buffers.py tests/test_focused_window.py tests/test_variants.py \
+	tests/test_dqn_n_step.py
 $(FLOOR_VENV)/.installed: $(VENV)/.installed Makefile
 	rm -rf $(FLOOR_VENV)
 	$(PYTHON) -m venv $(FLOOR_VENV)

@@ -1,4 +1,4 @@
-"""Environment registration: highway-env registers its ids only when imported."""
+"""Environment registration: highway-env and ale-py (Atari) register their ids only when imported."""
 
 from __future__ import annotations
 
@@ -22,5 +22,9 @@ def ensure_registered(env_id: str) -> None:
         import highway_env  # noqa: F401  (registers its environments)
 
         gym.register_envs(highway_env)
+    if env_id.startswith("ALE/") or "NoFrameskip" in env_id:
+        import ale_py  # the wheel ships the ROMs: nothing is downloaded
+
+        gym.register_envs(ale_py)
     if env_id not in gym.registry:
         raise ValueError(f"unknown env id {env_id!r} (not registered with gymnasium)")

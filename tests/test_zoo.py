@@ -13,25 +13,29 @@ from sb3_fer.zoo.builder import build_model, make_env
 from sb3_fer.zoo.resolve import resolve_config
 
 PAPER_ENVS = {"Pendulum-v1", "Hopper-v5", "Walker2d-v5", "HalfCheetah-v5", "Ant-v5", "Humanoid-v5", "racetrack-v1"}
+DQN_ENVS = {"CartPole-v1", "Acrobot-v1", "LunarLander-v3", "PongNoFrameskip-v4", "BreakoutNoFrameskip-v4"}
+SMALL_ENV = {"sac": "Pendulum-v1", "td3": "Pendulum-v1", "ddpg": "Pendulum-v1", "dqn": "CartPole-v1"}
 ENTRIES = [(algo, env_id) for algo in sorted(ALGOS) for env_id in load_entries(algo)]
 # What rl_zoo3 consumes itself rather than passing to the algorithm's constructor.
-ZOO_RUN_KEYS = {"n_timesteps", "policy", "n_envs", "normalize", "noise_type", "noise_std", "env_wrapper"}
+ZOO_RUN_KEYS = {"n_timesteps", "policy", "n_envs", "normalize", "noise_type", "noise_std", "env_wrapper", "frame_stack"}
 
 
 @pytest.mark.parametrize("algo", sorted(ALGOS))
 def test_each_file_has_the_paper_envs(algo):
-    assert PAPER_ENVS <= set(load_entries(algo))
+    assert (DQN_ENVS if algo == "dqn" else PAPER_ENVS) <= set(load_entries(algo))
 
 
 @pytest.mark.parametrize(("algo", "env_id"), ENTRIES)
 def test_every_entry_builds_a_model(algo, env_id):
     config = parse_hyperparams(load_hyperparams(algo, env_id), {"buffer_size": 1000})  # no 1e6-row buffers
-    env = make_env(env_id, config.n_envs, seed=0, normalize=config.normalize)
+    env = make_env(env_id, config.n_envs, 0, config.normalize, True, config.env_wrapper, config.frame_stack)
     try:
         model = build_model(algo, env, config, seed=0, device="cpu")
         assert isinstance(model, ALGOS[algo])
         assert type(model.replay_buffer) is get_buffer_class(config.buffer)
         assert model.replay_buffer.buffer_size == 1000
+        if config.frame_stack:  # Atari: AtariWrapper's 84x84 grey frames, stacked
+            assert model.observation_space.shape == (4, 84, 84)
         if "beta1" in config.buffer_kwargs:
             assert model.replay_buffer.beta1 == pytest.approx(config.buffer_kwargs["beta1"])
         if algo == "sac" and "d_kl_max" in config.model_kwargs:
@@ -48,21 +52,22 @@ def test_rl_zoo_module_is_the_yaml_with_real_objects(algo):
     for env_id, entry in entries.items():
         zoo = module.hyperparams[env_id]
         assert isinstance(zoo["replay_buffer_class"], type) and issubclass(zoo["replay_buffer_class"], ReplayBuffer)
-        assert isinstance(zoo["policy_kwargs"], dict) and isinstance(zoo["replay_buffer_kwargs"], dict)
+        assert isinstance(zoo.get("policy_kwargs", {}), dict) and isinstance(zoo["replay_buffer_kwargs"], dict)
         expected = {k: v for k, v in entry.items() if k not in SB3_FER_ONLY_KEYS}
         expected["replay_buffer_class"] = get_buffer_class(entry["replay_buffer_class"])
         for key in ("policy_kwargs", "replay_buffer_kwargs"):
-            expected[key] = eval(entry[key], {"__builtins__": {}, "dict": dict})  # as rl_zoo3 would
+            if key in entry:
+                expected[key] = eval(entry[key], {"__builtins__": {}, "dict": dict})  # as rl_zoo3 would
         assert zoo == expected, env_id
 
 
 @pytest.mark.parametrize("algo", sorted(ALGOS))
 def test_stock_sb3_accepts_the_rl_zoo_entry(algo):
     """rl_zoo3 passes the entry, less its run keys, to stock SB3: no sb3-fer-only argument may remain."""
-    entry = importlib.import_module(f"sb3_fer.zoo.{algo}").hyperparams["Pendulum-v1"]
+    entry = importlib.import_module(f"sb3_fer.zoo.{algo}").hyperparams[SMALL_ENV[algo]]
     kwargs = {k: v for k, v in entry.items() if k not in ZOO_RUN_KEYS}
     kwargs["buffer_size"] = 1000
-    model = getattr(stable_baselines3, algo.upper())(entry["policy"], "Pendulum-v1", device="cpu", **kwargs)
+    model = getattr(stable_baselines3, algo.upper())(entry["policy"], SMALL_ENV[algo], device="cpu", **kwargs)
     assert type(model.replay_buffer) is entry["replay_buffer_class"]
 
 

@@ -27,7 +27,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         description="Train every (env, buffer, seed), evaluating the deterministic policy every E steps "
         "(10 episodes, separate eval env). Resumes a half-done DIR; finished runs are not redone.",
     )
-    parser.add_argument("--algo", choices=["sac", "td3", "ddpg"], default="sac")
+    parser.add_argument("--algo", choices=["sac", "td3", "ddpg", "dqn"], default="sac")
     parser.add_argument("--env", nargs="+", required=True, metavar="ID")
     parser.add_argument(
         "--buffers",

@@ -12,7 +12,7 @@ import numpy as np
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.noise import NormalActionNoise, OrnsteinUhlenbeckActionNoise
-from stable_baselines3.common.vec_env import VecEnv, VecNormalize
+from stable_baselines3.common.vec_env import VecEnv, VecFrameStack, VecNormalize
 
 from sb3_fer.algorithms import ALGOS
 from sb3_fer.buffers import get_buffer_class
@@ -40,6 +40,11 @@ def wrapper_class(env_wrapper: Sequence[tuple[str, dict[str, Any]]]) -> Callable
     return wrap
 
 
+# Wrappers that must stay outside SB3's Monitor, as in SB3's make_atari_env: AtariWrapper clips rewards
+# and ends episodes on a lost life, and the Monitor (hence evaluate_policy) must see the whole game.
+_OUTSIDE_MONITOR = ("stable_baselines3.common.atari_wrappers.AtariWrapper",)
+
+
 def make_env(
     env_id: str,
     n_envs: int,
@@ -47,11 +52,14 @@ def make_env(
     normalize: dict[str, Any] | None,
     training: bool = True,
     env_wrapper: Sequence[tuple[str, dict[str, Any]]] = (),
+    frame_stack: int | None = None,
 ) -> VecEnv:
-    """``make_vec_env`` with the zoo's ``env_wrapper`` (per env, inside the Monitor) plus VecNormalize
-    when the config asks for it (frozen, raw rewards for evaluation)."""
+    """``make_vec_env`` with the zoo's ``env_wrapper`` (per env, inside the Monitor, except
+    ``AtariWrapper``: outside), VecNormalize when the config asks for it (frozen, raw rewards for
+    evaluation), then ``frame_stack`` (``VecFrameStack``), in rl_zoo3's order."""
     ensure_registered(env_id)
-    wrap = wrapper_class(env_wrapper)
+    wrap = wrapper_class([item for item in env_wrapper if item[0] not in _OUTSIDE_MONITOR])
+    outside = wrapper_class([item for item in env_wrapper if item[0] in _OUTSIDE_MONITOR])
 
     def make_wrapped(**kwargs: Any) -> gym.Env:
         assert wrap is not None  # make_wrapped is only used when there are wrappers
@@ -59,23 +67,25 @@ def make_env(
 
     # make_vec_env applies its own wrapper_class outside the Monitor, which would then miss the
     # episode ends a TimeLimit wrapper adds (and evaluate_policy would never count them).
-    env = make_vec_env(env_id if wrap is None else make_wrapped, n_envs=n_envs, seed=seed)
+    env = make_vec_env(env_id if wrap is None else make_wrapped, n_envs=n_envs, seed=seed, wrapper_class=outside)
     if normalize is not None:
         kwargs = dict(normalize)
         if not training:
             kwargs.update(training=False, norm_reward=False)
         env = VecNormalize(env, **kwargs)
+    if frame_stack is not None:
+        env = VecFrameStack(env, frame_stack)
     return env
 
 
 def make_env_pair(env_id: str, config: RunConfig, seed: int, with_eval: bool = True) -> tuple[VecEnv, VecEnv | None]:
     """Training env and (optionally) a frozen-normalization evaluation env, seeded apart."""
-    env = make_env(env_id, config.n_envs, seed, config.normalize, training=True, env_wrapper=config.env_wrapper)
+    env = make_env(env_id, config.n_envs, seed, config.normalize, True, config.env_wrapper, config.frame_stack)
     if not with_eval:
         return env, None
     # Offset so that no evaluation episode replays a training env's seed sequence.
     eval_seed = seed + 10_000
-    return env, make_env(env_id, 1, eval_seed, config.normalize, training=False, env_wrapper=config.env_wrapper)
+    return env, make_env(env_id, 1, eval_seed, config.normalize, False, config.env_wrapper, config.frame_stack)
 
 
 def build_model(

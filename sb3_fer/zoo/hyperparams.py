@@ -16,11 +16,13 @@ from typing import Any
 
 import yaml
 
+from sb3_fer.validation import check_int
+
 HYPERPARAMS_DIR = Path(__file__).parent / "hyperparams"
 
 # Keys the zoo handles itself rather than passing to the algorithm's constructor.
-_RUN_KEYS = {"n_timesteps", "policy", "n_envs", "normalize", "noise_type", "noise_std", "env_wrapper"}
-_UNSUPPORTED_KEYS = {"frame_stack", "callback", "vec_env_wrapper", "normalize_kwargs"}
+_RUN_KEYS = {"n_timesteps", "policy", "n_envs", "normalize", "noise_type", "noise_std", "env_wrapper", "frame_stack"}
+_UNSUPPORTED_KEYS = {"callback", "vec_env_wrapper", "normalize_kwargs"}
 # SAC-FER's own constructor arguments: not understood by stock SB3 (hence by rl_zoo3).
 SB3_FER_ONLY_KEYS = {"kl_coef", "d_kl_max", "window_kl", "kl_form", "kl_scale"}
 _FLOAT = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)[eE][-+]?\d+")
@@ -116,6 +118,7 @@ class RunConfig:
     noise_type: str | None = None
     noise_std: float = 0.1
     env_wrapper: list[tuple[str, dict[str, Any]]] = field(default_factory=list)
+    frame_stack: int | None = None
     buffer: str = "uniform"
     buffer_kwargs: dict[str, Any] = field(default_factory=dict)
     model_kwargs: dict[str, Any] = field(default_factory=dict)
@@ -127,6 +130,8 @@ class RunConfig:
             entry["normalize"] = _zoo_string(self.normalize)
         if self.env_wrapper:
             entry["env_wrapper"] = [{path: dict(kwargs)} for path, kwargs in self.env_wrapper]
+        if self.frame_stack is not None:
+            entry["frame_stack"] = self.frame_stack
         if self.noise_type is not None:
             entry.update(noise_type=self.noise_type, noise_std=self.noise_std)
         entry["replay_buffer_class"] = self.buffer
@@ -180,6 +185,7 @@ def parse_hyperparams(entry: dict[str, Any], overrides: dict[str, Any] | None = 
         noise_type=entry.get("noise_type"),
         noise_std=float(entry.get("noise_std", 0.1)),
         env_wrapper=_parse_env_wrapper(entry.get("env_wrapper")),
+        frame_stack=None if entry.get("frame_stack") is None else check_int("frame_stack", entry["frame_stack"], 1),
         buffer=buffer,
         buffer_kwargs=buffer_kwargs,
         model_kwargs=model_kwargs,
