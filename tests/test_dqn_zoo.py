@@ -44,6 +44,9 @@ def test_atari_entry_wraps_outside_the_monitor_and_stacks_frames():
             monitors += [inner] if isinstance(inner, Monitor) else []
             inner = inner.env
         assert len(monitors) == 1  # below AtariWrapper: it sees unclipped rewards and whole games
+        observation = env.reset()
+        assert observation.shape == (1, 84, 84, 4) and observation.dtype.name == "uint8"
+        env.step([0])
     finally:
         env.close()
         eval_env.close()
