@@ -45,6 +45,29 @@ def build(algo, buffer_class, extra, env_id: str, learning_starts: int):
     )
 
 
+def measure(models: dict, warmup: int, chunk: int, rounds: int) -> dict[str, list[float]]:
+    """Seconds per env step of each model in each of ``rounds`` alternating chunks, after a warm-up."""
+    for model in models.values():
+        model.learn(warmup)
+    seconds: dict[str, list[float]] = {name: [] for name in models}
+    for _ in range(rounds):
+        for name, model in models.items():
+            start = time.perf_counter()
+            model.learn(chunk, reset_num_timesteps=False)
+            seconds[name].append((time.perf_counter() - start) / chunk)
+    return seconds
+
+
+def print_table(seconds: dict[str, list[float]], reference: str, title: str) -> None:
+    """Median env steps per second of every configuration, and its ratio to ``reference``'s."""
+    base = statistics.median(seconds[reference])
+    print(title)
+    print(f"{'configuration':<42}{'env steps/s':>12}{'vs ' + reference:>30}")
+    for name, times in seconds.items():
+        per_step = statistics.median(times)
+        print(f"{name:<42}{1 / per_step:>12.1f}{base / per_step:>30.3f}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--env", default="Hopper-v5")
@@ -54,20 +77,9 @@ def main() -> None:
     args = parser.parse_args()
     th.set_num_threads(1)
     models = {name: build(*config, args.env, learning_starts=args.warmup // 2) for name, config in CONFIGS.items()}
-    for model in models.values():
-        model.learn(args.warmup)
-    seconds: dict[str, list[float]] = {name: [] for name in models}
-    for _ in range(args.rounds):
-        for name, model in models.items():
-            start = time.perf_counter()
-            model.learn(args.chunk, reset_num_timesteps=False)
-            seconds[name].append((time.perf_counter() - start) / args.chunk)
-    reference = statistics.median(seconds["stock SAC + uniform"])
-    print(f"{args.env}: {args.rounds} rounds x {args.chunk} steps after {args.warmup} warm-up steps, one thread")
-    print(f"{'configuration':<42}{'env steps/s':>12}{'vs stock SAC':>14}")
-    for name, times in seconds.items():
-        per_step = statistics.median(times)
-        print(f"{name:<42}{1 / per_step:>12.1f}{reference / per_step:>14.3f}")
+    seconds = measure(models, args.warmup, args.chunk, args.rounds)
+    title = f"{args.env}: {args.rounds} rounds x {args.chunk} steps after {args.warmup} warm-up steps, one thread"
+    print_table(seconds, "stock SAC + uniform", title)
 
 
 if __name__ == "__main__":

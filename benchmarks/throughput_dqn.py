@@ -12,12 +12,11 @@ Run: ``python benchmarks/throughput_dqn.py --help``.
 from __future__ import annotations
 
 import argparse
-import statistics
-import time
 
 import stable_baselines3 as sb3
 import torch as th
 from stable_baselines3.common.buffers import ReplayBuffer
+from throughput import measure, print_table  # benchmarks/ is on sys.path when run as a script
 
 import sb3_fer
 from sb3_fer.zoo.builder import make_env_pair
@@ -48,20 +47,9 @@ def main() -> None:
     args = parser.parse_args()
     th.set_num_threads(1)
     models = {name: build(*config, args.env, args.warmup // 2, args.buffer_size) for name, config in CONFIGS.items()}
-    for model in models.values():
-        model.learn(args.warmup)
-    seconds: dict[str, list[float]] = {name: [] for name in models}
-    for _ in range(args.rounds):
-        for name, model in models.items():
-            start = time.perf_counter()
-            model.learn(args.chunk, reset_num_timesteps=False)
-            seconds[name].append((time.perf_counter() - start) / args.chunk)
-    reference = statistics.median(seconds["stock DQN + uniform"])
-    print(f"{args.env}: {args.rounds} rounds x {args.chunk} steps after {args.warmup} warm-up steps, one thread")
-    print(f"{'configuration':<36}{'env steps/s':>12}{'vs stock DQN':>14}")
-    for name, times in seconds.items():
-        per_step = statistics.median(times)
-        print(f"{name:<36}{1 / per_step:>12.1f}{reference / per_step:>14.3f}")
+    seconds = measure(models, args.warmup, args.chunk, args.rounds)
+    title = f"{args.env}: {args.rounds} rounds x {args.chunk} steps after {args.warmup} warm-up steps, one thread"
+    print_table(seconds, "stock DQN + uniform", title)
 
 
 if __name__ == "__main__":
