@@ -280,3 +280,20 @@ def test_columns_match_what_bench_writes():
     from sb3_fer.benchmark.runner import RESULT_COLUMNS as written
 
     assert tuple(written) == RESULT_COLUMNS
+
+
+def test_collapse_counts_runs_that_end_below_their_own_best():
+    """A method that peaks at 100 and ends at 50 (seeds 0, 1) or 95 (seed 2) collapses on 2 of 3 runs."""
+    rows = []
+    for seed, end in enumerate([50.0, 50.0, 95.0]):
+        for t in STEPS:
+            peaked = 100.0 * min(t / 5000, 1) if t <= 5000 else 100.0 + (end - 100.0) * (t - 5000) / 5000
+            rows.append(("EnvC-v0", "sac", "fer", seed, t, peaked, t / 100))
+            rows.append(("EnvC-v0", "sac", "uniform", seed, t, -200.0 + 10 * min(t / 5000, 1), t / 100))
+    results = pd.DataFrame(rows, columns=COLUMNS)
+    final = build_report(results, ReportConfig(**FAST)).final
+    fer, uniform = row(final, method="sac/fer"), row(final, method="sac/uniform")
+    assert fer.collapsed == 2 and uniform.collapsed == 0  # negative returns: best -190, final -190 holds
+    # Final return = mean of the last 3 evaluations (8000, 9000, 10000) of the straight decline.
+    expected = [np.mean([100 + (end - 100) * k / 5 for k in (3, 4, 5)]) for end in (50.0, 50.0, 95.0)]
+    assert fer.per_seed == ", ".join(f"{value:.1f}" for value in expected)

@@ -9,6 +9,8 @@ A *run* is ``(env, algo, buffer, seed)``; a *method* is ``algo/buffer``. Definit
   it only, so a run that stopped early truncates the comparison for its env (the report says which run).
 * **Final return** of a run: mean of its returns at the last ``final_evals`` (3) steps of the common grid,
   i.e. of its last 3 evaluations when every run of the env finished.
+* **Collapse**: a run collapses when its final return is below ``best - (1 - f) * |best|`` (``0.8 * best``
+  for a positive best; ``f = collapse_fraction``, 0.8), ``best`` being its own best evaluation on the grid.
 * **AUC** of a run: trapezoid area under its returns over the common grid divided by the grid's step span
   (last - first step), so it reads as a mean return over training.
 * **Threshold** of an env: ``--threshold`` when given, else ``best - (1 - 0.8) * |best|`` where ``best`` is the
@@ -53,6 +55,8 @@ class ReportConfig:
     ----------
     final_evals : int
         Evaluations averaged into a run's final return.
+    collapse_fraction : float
+        ``f`` of the collapse criterion: final return below ``best - (1 - f) * |best|`` of the run's own best.
     threshold_fraction : float
         ``f`` of the default threshold ``best - (1 - f) * |best|``.
     thresholds : dict of str to float
@@ -70,6 +74,7 @@ class ReportConfig:
     """
 
     final_evals: int = 3
+    collapse_fraction: float = 0.8
     threshold_fraction: float = 0.8
     thresholds: dict[str, float] = field(default_factory=dict)
     normalize: dict[str, tuple[float, float]] = field(default_factory=dict)
@@ -174,6 +179,7 @@ def build_report(results: pd.DataFrame, config: ReportConfig | None = None, note
         .reset_index()
     )
     runs["final"] = math.nan
+    runs["best"] = math.nan
     runs["auc"] = math.nan
     runs = runs.set_index(RUN_KEY).sort_index()
     grid_rows, final_rows, efficiency_rows, common_steps = [], [], [], {}
@@ -192,6 +198,7 @@ def build_report(results: pd.DataFrame, config: ReportConfig | None = None, note
         wide = env_results[env_results["step"].isin(grid)].pivot(index=RUN_KEY, columns="step", values="return")
         wide = wide[grid]
         runs.loc[wide.index, "final"] = wide.iloc[:, -config.final_evals :].mean(axis=1)
+        runs.loc[wide.index, "best"] = wide.max(axis=1)
         if len(grid) >= 2:
             runs.loc[wide.index, "auc"] = eff.normalized_auc(grid, wide.to_numpy())
         else:
@@ -205,9 +212,14 @@ def build_report(results: pd.DataFrame, config: ReportConfig | None = None, note
         method_rows = wide.index.get_level_values("algo") + "/" + wide.index.get_level_values("buffer")
         for method in (m for m in methods if m in final_means):
             estimate = st.mean_estimate(finals[method], **boot)
+            method_runs = env_runs[env_runs["method"] == method].sort_values("seed")
+            floors = [eff.default_threshold(best_eval, config.collapse_fraction) for best_eval in method_runs["best"]]
+            collapsed = int((method_runs["final"].to_numpy() < np.array(floors)).sum())
             final_rows.append(
                 {"env": env, "method": method, "n": finals[method].size}
                 | {"mean": estimate.value, "low": estimate.low, "high": estimate.high}
+                | {"per_seed": ", ".join(f"{value:.1f}" for value in method_runs["final"])}
+                | {"collapsed": collapsed}
             )
             curve = wide[method_rows == method].to_numpy().mean(axis=0)
             reached[method] = eff.first_step_reaching(grid, curve, threshold)
