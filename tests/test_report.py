@@ -297,3 +297,12 @@ def test_collapse_counts_runs_that_end_below_their_own_best():
     # Final return = mean of the last 3 evaluations (8000, 9000, 10000) of the straight decline.
     expected = [np.mean([100 + (end - 100) * k / 5 for k in (3, 4, 5)]) for end in (50.0, 50.0, 95.0)]
     assert fer.per_seed == ", ".join(f"{value:.1f}" for value in expected)
+
+
+def test_report_keeps_only_the_buffers_asked_for(tmp_path, capsys):
+    directory = write(tmp_path / "bench", synthetic())
+    assert main(["report", str(directory), "-o", str(tmp_path / "r"), "--buffers", "fer", "--n-resamples", "200"]) == 0
+    final = pd.read_csv(tmp_path / "r" / "final_returns.csv")
+    assert set(final["method"]) == {"sac/fer"}
+    assert main(["report", str(directory), "-o", str(tmp_path / "r"), "--buffers", "per"]) == 2
+    assert "no runs of buffer 'per'" in capsys.readouterr().err

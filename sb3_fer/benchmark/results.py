@@ -117,7 +117,7 @@ def load_results(directories: Sequence[str | Path]) -> tuple[pd.DataFrame, list[
     return results.reset_index(drop=True), notes
 
 
-def check_method_settings(directories: Sequence[str | Path]) -> None:
+def check_method_settings(directories: Sequence[str | Path], buffers: Sequence[str] | None = None) -> None:
     """Refuse to merge runs of one (env, algo, buffer) that were made with different settings.
 
     Compares the settings recorded in every ``DIR/runs/*.json`` (see ``sb3_fer.benchmark.runner``) run by
@@ -133,6 +133,8 @@ def check_method_settings(directories: Sequence[str | Path]) -> None:
         for path in sorted((directory / "runs").glob("*.json")):
             summary = json.loads(path.read_text())
             method = (str(summary.get("env")), str(summary.get("algo")), str(summary.get("buffer")))
+            if buffers is not None and method[2] not in buffers:
+                continue
             settings = recorded_settings(summary)
             if method not in first_run:
                 first_run[method] = (str(path), settings)

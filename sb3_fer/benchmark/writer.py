@@ -24,6 +24,7 @@ def write_report(
     out_dir: str | Path,
     config: ReportConfig | None = None,
     allow_mixed_settings: bool = False,
+    buffers: Sequence[str] | None = None,
 ) -> tuple[str, Report]:
     """Load, compute, and write ``summary.md``, the PNGs and CSV tables into ``out_dir``.
 
@@ -37,6 +38,8 @@ def write_report(
         Report options.
     allow_mixed_settings : bool
         Merge runs of one method made with different settings instead of refusing.
+    buffers : sequence of str, optional
+        Report only these buffers (or variants); default all.
 
     Returns
     -------
@@ -44,8 +47,14 @@ def write_report(
         The markdown summary and the computed report.
     """
     results, notes = load_results(directories)
+    if buffers is not None:
+        missing = sorted(set(buffers) - set(results["buffer"]))
+        if missing:
+            raise ResultsError(f"no runs of buffer {missing[0]!r} in {', '.join(map(str, directories))}")
+        results = results[results["buffer"].isin(buffers)].reset_index(drop=True)
+        notes.append(f"kept the buffers {', '.join(buffers)}")
     if not allow_mixed_settings:
-        check_method_settings(directories)
+        check_method_settings(directories, buffers)
     report = build_report(results, config, notes)
     out_dir = Path(out_dir)
     if out_dir.exists() and not out_dir.is_dir():

@@ -48,6 +48,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--confidence", type=float, default=0.95, help="interval coverage (default 0.95)")
     parser.add_argument("--seed", type=int, default=0, help="bootstrap seed (default 0)")
     parser.add_argument(
+        "--buffers", nargs="+", metavar="NAME", help="report only these buffers or variants (default: all)"
+    )
+    parser.add_argument(
         "--allow-mixed-settings",
         action="store_true",
         help="merge runs of one method made with different settings (default: refuse, naming them)",
@@ -110,7 +113,7 @@ def run(args: argparse.Namespace) -> int:
         seed=args.seed,
     )
     try:
-        markdown, report = write_report(args.dirs, args.output, config, args.allow_mixed_settings)
+        markdown, report = write_report(args.dirs, args.output, config, args.allow_mixed_settings, args.buffers)
     except ResultsError as error:
         raise UserError(str(error)) from None
     print(markdown)
