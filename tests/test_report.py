@@ -283,7 +283,9 @@ def test_columns_match_what_bench_writes():
 
 
 def test_collapse_counts_runs_that_end_below_their_own_best():
-    """A method that peaks at 100 and ends at 50 (seeds 0, 1) or 95 (seed 2) collapses on 2 of 3 runs."""
+    """From 0 to a peak of 100, then down to 50 (seeds 0, 1) or 95 (seed 2): 2 of 3 runs collapse.
+
+    uniform gains 10 (-200 -> -190) and keeps it: negative returns do not count as a collapse."""
     rows = []
     for seed, end in enumerate([50.0, 50.0, 95.0]):
         for t in STEPS:
@@ -293,7 +295,7 @@ def test_collapse_counts_runs_that_end_below_their_own_best():
     results = pd.DataFrame(rows, columns=COLUMNS)
     final = build_report(results, ReportConfig(**FAST)).final
     fer, uniform = row(final, method="sac/fer"), row(final, method="sac/uniform")
-    assert fer.collapsed == 2 and uniform.collapsed == 0  # negative returns: best -190, final -190 holds
+    assert fer.collapsed == 2 and uniform.collapsed == 0
     # Final return = mean of the last 3 evaluations (8000, 9000, 10000) of the straight decline.
     expected = [np.mean([100 + (end - 100) * k / 5 for k in (3, 4, 5)]) for end in (50.0, 50.0, 95.0)]
     assert fer.per_seed == ", ".join(f"{value:.1f}" for value in expected)
@@ -306,3 +308,14 @@ def test_report_keeps_only_the_buffers_asked_for(tmp_path, capsys):
     assert set(final["method"]) == {"sac/fer"}
     assert main(["report", str(directory), "-o", str(tmp_path / "r"), "--buffers", "per"]) == 2
     assert "no runs of buffer 'per'" in capsys.readouterr().err
+
+
+def test_collapse_is_measured_against_the_gain_for_negative_returns():
+    """Pendulum-like: -1300 -> -100 (best) -> -140 keeps 97% of the gain; -> -600 keeps 58%: collapsed."""
+    rows = []
+    for seed, end in enumerate([-140.0, -600.0]):
+        for t in STEPS:
+            value = -1300.0 + 1200.0 * min(t / 5000, 1) if t <= 5000 else -100.0 + (end + 100.0) * (t - 5000) / 5000
+            rows.append(("EnvD-v0", "sac", "uniform", seed, t, value, t / 100))
+    final = build_report(pd.DataFrame(rows, columns=COLUMNS), ReportConfig(**FAST)).final
+    assert row(final, method="sac/uniform").collapsed == 1

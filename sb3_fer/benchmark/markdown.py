@@ -117,8 +117,9 @@ def render_markdown(report: Report, figures: dict[str, Path]) -> str:
         f"over seeds ({config.n_resamples} resamples, seed {config.seed}); '—' marks n=1 (no interval).",
         "- Methods are compared only on each env's **common step grid**: the eval steps present in every run of "
         "that env (table below). Curves show each method over the steps all its seeds reached.",
-        f"- **Collapse**: a run collapses when its final return is below its own best evaluation minus "
-        f"(1 − {config.collapse_fraction:g}) × |best| ({config.collapse_fraction:g} × best for a positive best).\n"
+        f"- **Collapse**: a run collapses when its final return gives back more than "
+        f"{1 - config.collapse_fraction:.0%} of its gain: final < best − (1 − {config.collapse_fraction:g}) × "
+        "(best − first), best = its own best evaluation, first = its evaluation before training.\n"
         f"- **Final return** of a run: mean of its returns at the last {k} steps of the common grid "
         f"(its last {k} evaluations when the env's runs all finished); the table gives the mean over seeds.",
         "- **AUC**: trapezoid area under a run's return curve over the common grid divided by the grid's step span, "

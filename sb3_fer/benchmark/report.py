@@ -9,8 +9,10 @@ A *run* is ``(env, algo, buffer, seed)``; a *method* is ``algo/buffer``. Definit
   it only, so a run that stopped early truncates the comparison for its env (the report says which run).
 * **Final return** of a run: mean of its returns at the last ``final_evals`` (3) steps of the common grid,
   i.e. of its last 3 evaluations when every run of the env finished.
-* **Collapse**: a run collapses when its final return is below ``best - (1 - f) * |best|`` (``0.8 * best``
-  for a positive best; ``f = collapse_fraction``, 0.8), ``best`` being its own best evaluation on the grid.
+* **Collapse**: a run collapses when its final return has given back more than ``1 - f`` of what it gained
+  (``f = collapse_fraction``, 0.8): final ``< best - (1 - f) * (best - first)``, with ``best`` its own best
+  and ``first`` its first evaluation on the grid (before training). With a first return of 0 this is
+  "below 0.8x its best"; measuring against the gain keeps it meaningful for negative returns.
 * **AUC** of a run: trapezoid area under its returns over the common grid divided by the grid's step span
   (last - first step), so it reads as a mean return over training.
 * **Threshold** of an env: ``--threshold`` when given, else ``best - (1 - 0.8) * |best|`` where ``best`` is the
@@ -56,7 +58,7 @@ class ReportConfig:
     final_evals : int
         Evaluations averaged into a run's final return.
     collapse_fraction : float
-        ``f`` of the collapse criterion: final return below ``best - (1 - f) * |best|`` of the run's own best.
+        ``f`` of the collapse criterion: final return below ``best - (1 - f) * (best - first)``.
     threshold_fraction : float
         ``f`` of the default threshold ``best - (1 - f) * |best|``.
     thresholds : dict of str to float
@@ -180,6 +182,7 @@ def build_report(results: pd.DataFrame, config: ReportConfig | None = None, note
     )
     runs["final"] = math.nan
     runs["best"] = math.nan
+    runs["first"] = math.nan
     runs["auc"] = math.nan
     runs = runs.set_index(RUN_KEY).sort_index()
     grid_rows, final_rows, efficiency_rows, common_steps = [], [], [], {}
@@ -199,6 +202,7 @@ def build_report(results: pd.DataFrame, config: ReportConfig | None = None, note
         wide = wide[grid]
         runs.loc[wide.index, "final"] = wide.iloc[:, -config.final_evals :].mean(axis=1)
         runs.loc[wide.index, "best"] = wide.max(axis=1)
+        runs.loc[wide.index, "first"] = wide.iloc[:, 0]
         if len(grid) >= 2:
             runs.loc[wide.index, "auc"] = eff.normalized_auc(grid, wide.to_numpy())
         else:
@@ -213,8 +217,9 @@ def build_report(results: pd.DataFrame, config: ReportConfig | None = None, note
         for method in (m for m in methods if m in final_means):
             estimate = st.mean_estimate(finals[method], **boot)
             method_runs = env_runs[env_runs["method"] == method].sort_values("seed")
-            floors = [eff.default_threshold(best_eval, config.collapse_fraction) for best_eval in method_runs["best"]]
-            collapsed = int((method_runs["final"].to_numpy() < np.array(floors)).sum())
+            best_evals, first_evals = method_runs["best"].to_numpy(), method_runs["first"].to_numpy()
+            floors = best_evals - (1.0 - config.collapse_fraction) * (best_evals - first_evals)
+            collapsed = int((method_runs["final"].to_numpy() < floors).sum())
             final_rows.append(
                 {"env": env, "method": method, "n": finals[method].size}
                 | {"mean": estimate.value, "low": estimate.low, "high": estimate.high}
