@@ -16,7 +16,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from sb3_fer.benchmark.runner import RESULT_COLUMNS, recorded_settings, settings_differences
+from sb3_fer.benchmark.provenance import recorded_settings, settings_differences
+from sb3_fer.benchmark.runner import RESULT_COLUMNS
 
 RUN_KEY = ["env", "algo", "buffer", "seed"]
 ROW_KEY = [*RUN_KEY, "step"]

@@ -33,6 +33,8 @@ from typing import TYPE_CHECKING, cast
 if TYPE_CHECKING:
     from sb3_fer.zoo.hyperparams import RunConfig
 
+from sb3_fer.benchmark.provenance import check_finished_settings
+
 RESULT_COLUMNS = ("env", "algo", "buffer", "seed", "step", "return", "wall")
 DIAGNOSTIC_COLUMNS = ("env", "algo", "buffer", "seed", "step", "name", "value")
 _CSV_COLUMNS = {"results.csv": RESULT_COLUMNS, "diagnostics.csv": DIAGNOSTIC_COLUMNS}
@@ -73,39 +75,6 @@ class RunSpec:
             "eval_episodes": self.eval_episodes,
             "sb3_fer_version": __version__,
         }
-
-
-class SettingsMismatch(ValueError):
-    """Finished runs in the output directory were made with other settings than the ones asked for."""
-
-
-def flatten(settings: dict[str, object], prefix: str = "") -> dict[str, object]:
-    """``{"a": {"b": 1}}`` -> ``{"a.b": 1}``."""
-    flat: dict[str, object] = {}
-    for key, value in settings.items():
-        if isinstance(value, dict):
-            flat.update(flatten(value, f"{prefix}{key}."))
-        else:
-            flat[f"{prefix}{key}"] = value
-    return flat
-
-
-def recorded_settings(summary: dict[str, object]) -> dict[str, object]:
-    """The settings a run's JSON records, flattened. Runs written before settings were recorded give
-    what they have (``n_timesteps``, ``eval_freq``, ``eval_episodes``)."""
-    settings = summary.get("settings")
-    if isinstance(settings, dict):
-        return flatten(settings)
-    return {key: summary[key] for key in ("n_timesteps", "eval_freq", "eval_episodes") if key in summary}
-
-
-def settings_differences(old: dict[str, object], new: dict[str, object]) -> list[str]:
-    """``"key (a here, b there)"`` for every key both have with different values, sorted."""
-    return [
-        f"{key} ({old[key]!r} there, {new[key]!r} now)"
-        for key in sorted(old.keys() & new.keys())
-        if old[key] != new[key]
-    ]
 
 
 def plan_runs(
@@ -247,34 +216,6 @@ def execute_run(spec: RunSpec, out_dir: str) -> dict[str, object]:
 
 def _labels(spec: RunSpec) -> dict[str, object]:
     return {"env": spec.env, "algo": spec.algo, "buffer": spec.buffer, "seed": spec.seed}
-
-
-def check_finished_settings(specs: Iterable[RunSpec], out_dir: Path, discard: bool = False) -> list[str]:
-    """Compare the finished runs of ``out_dir`` with ``specs``; returns the ids of mismatched runs.
-
-    Raises
-    ------
-    SettingsMismatch
-        Some finished run was made with other settings, and ``discard`` is False. With ``discard``,
-        their summaries are deleted instead, so that the next resume drops their rows and redoes them.
-    """
-    mismatched: dict[str, list[str]] = {}
-    for spec in specs:
-        path = out_dir / "runs" / f"{spec.run_id}.json"
-        if not path.is_file():
-            continue
-        differences = settings_differences(recorded_settings(json.loads(path.read_text())), flatten(spec.settings()))
-        if differences:
-            mismatched[spec.run_id] = differences
-    if mismatched and not discard:
-        first, differences = next(iter(mismatched.items()))
-        raise SettingsMismatch(
-            f"{len(mismatched)} finished run(s) in {out_dir} were made with other settings, e.g. {first}: "
-            f"{'; '.join(differences)}. Write to another -o, or pass --discard-mismatched to delete and redo them"
-        )
-    for run_id in mismatched:
-        (out_dir / "runs" / f"{run_id}.json").unlink()
-    return list(mismatched)
 
 
 def run_benchmark(

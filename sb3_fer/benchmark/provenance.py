@@ -1,0 +1,79 @@
+"""Provenance of benchmark runs: the settings a run's JSON records, and the check that reuses only equal ones.
+
+A finished run of ``sb3-fer bench`` records ``settings`` (``RunSpec.settings()``: resolved hyperparameters,
+``n_timesteps``, ``eval_freq``, ``eval_episodes``, sb3_fer version). ``check_finished_settings`` compares
+them with what a rerun asks for, and ``sb3_fer.benchmark.results.check_method_settings`` across the
+runs of one method that a report merges. Runs written before settings were recorded give what they
+have; keys only one side records are not compared.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Iterable
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from sb3_fer.benchmark.runner import RunSpec
+
+
+class SettingsMismatch(ValueError):
+    """Finished runs in the output directory were made with other settings than the ones asked for."""
+
+
+def flatten(settings: dict[str, object], prefix: str = "") -> dict[str, object]:
+    """``{"a": {"b": 1}}`` -> ``{"a.b": 1}``."""
+    flat: dict[str, object] = {}
+    for key, value in settings.items():
+        if isinstance(value, dict):
+            flat.update(flatten(value, f"{prefix}{key}."))
+        else:
+            flat[f"{prefix}{key}"] = value
+    return flat
+
+
+def recorded_settings(summary: dict[str, object]) -> dict[str, object]:
+    """The settings a run's JSON records, flattened. Runs written before settings were recorded give
+    what they have (``n_timesteps``, ``eval_freq``, ``eval_episodes``)."""
+    settings = summary.get("settings")
+    if isinstance(settings, dict):
+        return flatten(settings)
+    return {key: summary[key] for key in ("n_timesteps", "eval_freq", "eval_episodes") if key in summary}
+
+
+def settings_differences(old: dict[str, object], new: dict[str, object]) -> list[str]:
+    """``"key (a here, b there)"`` for every key both have with different values, sorted."""
+    return [
+        f"{key} ({old[key]!r} there, {new[key]!r} now)"
+        for key in sorted(old.keys() & new.keys())
+        if old[key] != new[key]
+    ]
+
+
+def check_finished_settings(specs: Iterable[RunSpec], out_dir: Path, discard: bool = False) -> list[str]:
+    """Compare the finished runs of ``out_dir`` with ``specs``; returns the ids of mismatched runs.
+
+    Raises
+    ------
+    SettingsMismatch
+        Some finished run was made with other settings, and ``discard`` is False. With ``discard``,
+        their summaries are deleted instead, so that the next resume drops their rows and redoes them.
+    """
+    mismatched: dict[str, list[str]] = {}
+    for spec in specs:
+        path = out_dir / "runs" / f"{spec.run_id}.json"
+        if not path.is_file():
+            continue
+        differences = settings_differences(recorded_settings(json.loads(path.read_text())), flatten(spec.settings()))
+        if differences:
+            mismatched[spec.run_id] = differences
+    if mismatched and not discard:
+        first, differences = next(iter(mismatched.items()))
+        raise SettingsMismatch(
+            f"{len(mismatched)} finished run(s) in {out_dir} were made with other settings, e.g. {first}: "
+            f"{'; '.join(differences)}. Write to another -o, or pass --discard-mismatched to delete and redo them"
+        )
+    for run_id in mismatched:
+        (out_dir / "runs" / f"{run_id}.json").unlink()
+    return list(mismatched)
