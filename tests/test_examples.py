@@ -13,6 +13,7 @@ CASES = {
     "sac_fer_kl_ant": ("Ant-v5, SAC-FER with KL term:", SMOKE),
     "td3_per_halfcheetah": ("HalfCheetah-v5, TD3 + PER:", SMOKE),
     "sac_fer_racetrack": ("racetrack-v1, SAC-FER:", SMOKE_200),
+    "dqn_per_cartpole": ("CartPole-v1, DQN + PER, 3-step returns:", ["--steps", "600", "--learning-starts", "100"]),
     "tune_beta1": ("wrote", ["--steps", "300", "--trials", "2", "--learning-starts", "100", "--eval-episodes", "1"]),
 }
 
