@@ -1,7 +1,8 @@
 """A batched numpy sum tree with a min tree alongside, for proportional prioritized replay (docs/algorithm.md 7).
 
-In the style of Dopamine's ``sum_tree.py``, vectorised: every query of a batch descends the tree at
-once, one tree level per step, so the Python loop runs over the ``log2(capacity)`` levels only.
+In the style of Dopamine's ``sum_tree.py``. A batch of queries and a batch of writes each run in one
+compiled loop (numba): the tree is memory-bound, and per-level numpy calls cost more than the scalar
+work itself. Bulk rebuilds (``build``) and the wide root stay in numpy.
 
 Layout
 ------
@@ -32,6 +33,7 @@ Invariants
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 
 from sb3_fer.validation import check_int
@@ -213,64 +215,50 @@ class SumTree:
         np.minimum(children, np.searchsorted(cumulative, cumulative[-1], side="left"), out=children)
         targets -= root_prefix.take(children)
         children += self._root_width
-        # Fast descent first; a query that float rounding walked into an empty subtree (its target at
-        # or past the mass of a node) lands on an empty leaf and is redone with the guarded descent.
-        nodes = self._descend(children, targets.copy(), guarded=False)
+        nodes = _descend(self._sum, children, targets, self.depth)
         values = self._sum.take(nodes)
-        empty = values == 0.0
-        if empty.any():
-            nodes[empty] = self._descend(children[empty], targets[empty], guarded=True)
-            values[empty] = self._sum.take(nodes[empty])
         nodes -= self._first_leaf
         return nodes, values
-
-    def _descend(self, start: np.ndarray, targets: np.ndarray, guarded: bool) -> np.ndarray:
-        """Node index of the leaf each target falls in below node ``start``; ``targets`` is consumed.
-
-        Unguarded, a target goes right when it is at least the left child's mass. Guarded, it goes
-        right only if the right child is non-empty too. The start node is non-empty and a target never
-        enters an empty node (it goes left only when ``target < left`` or the right one is empty), so
-        the guarded descent always ends on a non-empty leaf.
-        """
-        tree = self._sum
-        # `nodes` holds the left child of the current node, doubled at the end of each level.
-        nodes = start + start
-        for _ in range(self.depth):
-            left = tree.take(nodes)
-            go_right = targets >= left
-            if guarded:
-                go_right &= tree.take(nodes + 1) > 0.0
-            left *= go_right  # cheaper than subtract(where=...)
-            targets -= left
-            nodes += go_right
-            nodes += nodes
-        nodes >>= 1
-        return nodes
 
     def _write(self, leaves: np.ndarray, values: np.ndarray) -> None:
         """``set`` without the argument checks: ``leaves`` int64 in range, ``values`` finite ``>= 0``."""
         if len(leaves) == 0:
             return
-        # numpy leaves the winner of repeated indices in one fancy assignment unspecified: keep the
-        # last occurrence of each leaf explicitly (stable sort), which makes "last write wins" hold.
-        order = np.argsort(leaves, kind="stable")
-        sorted_leaves = leaves[order]
-        last = np.empty(len(leaves), dtype=bool)
-        last[-1] = True
-        np.not_equal(sorted_leaves[1:], sorted_leaves[:-1], out=last[:-1])
-        nodes = sorted_leaves[last]
-        nodes += self._first_leaf
-        sums = values[order[last]]  # a copy: updated in place below
-        mins = np.where(sums > 0.0, sums, np.inf)
-        tree_sum, tree_min = self._sum, self._min
-        for _ in range(self.depth):
-            tree_sum[nodes] = sums
-            tree_min[nodes] = mins
-            # Siblings are read after the whole level is written, so two updated siblings compute the
-            # same parent (addition commutes exactly) and repeated parents all get one value.
-            siblings = nodes ^ 1
-            sums += tree_sum[siblings]
-            np.minimum(mins, tree_min[siblings], out=mins)
-            nodes >>= 1
-        tree_sum[nodes] = sums
-        tree_min[nodes] = mins
+        _write(self._sum, self._min, leaves + self._first_leaf, np.asarray(values, dtype=np.float64), self.depth)
+
+
+@numba.njit(cache=True, nogil=True)
+def _descend(tree: np.ndarray, start: np.ndarray, targets: np.ndarray, depth: int) -> np.ndarray:
+    """Node index of the leaf each target falls in below node ``start`` (compiled: one scalar loop).
+
+    A target goes right when it is at least the left child's mass *and* the right child is non-empty;
+    the start node is non-empty and a target never enters an empty node, so every descent ends on a
+    non-empty leaf, even when float rounding puts a target at or past a node's mass.
+    """
+    nodes = np.empty(start.shape[0], dtype=np.int64)
+    for i in range(start.shape[0]):
+        node, target = start[i], targets[i]
+        for _ in range(depth):
+            left = 2 * node
+            if target >= tree[left] and tree[left + 1] > 0.0:
+                target -= tree[left]
+                node = left + 1
+            else:
+                node = left
+        nodes[i] = node
+    return nodes
+
+
+@numba.njit(cache=True, nogil=True)
+def _write(tree_sum: np.ndarray, tree_min: np.ndarray, nodes: np.ndarray, values: np.ndarray, depth: int) -> None:
+    """Write leaf ``nodes`` (heap indices) one after the other, each followed by its path to the root's
+    children: later writes win, and every parent ends as ``fl(left + right)`` of its final children."""
+    for i in range(nodes.shape[0]):
+        node, value = nodes[i], values[i]
+        tree_sum[node] = value
+        tree_min[node] = value if value > 0.0 else np.inf
+        for _ in range(depth):
+            left = node & ~1
+            node >>= 1
+            tree_sum[node] = tree_sum[left] + tree_sum[left + 1]
+            tree_min[node] = min(tree_min[left], tree_min[left + 1])
