@@ -24,7 +24,9 @@ class SAC(ReplayHooks, StockSAC):
 
     With a ``FERReplayBuffer`` it stores the actor's pre-tanh Gaussian for every collected transition,
     adds ``-kl_coef * min(KL(pi_current || pi_old), d_kl_max)`` per sample to the actor loss (eq. 18)
-    and reports each batch's mean KL to the buffer for the local window adjustment (eq. 17).
+    and reports each batch's mean KL (``window_kl``) to the buffer for the local window adjustment
+    (eq. 17). Those are the paper's defaults; the other options are the repairs of
+    ``docs/sac-fer-variants.md``.
     With a prioritized buffer (``PERReplayBuffer``) it weights the critic loss by the IS weights,
     feeds ``mean_i |Q_i - y|`` back as priorities and anneals ``beta`` to 1 over the run.
 
@@ -73,19 +75,7 @@ class SAC(ReplayHooks, StockSAC):
         super()._setup_model()
         buffer = self.replay_buffer
         if not isinstance(buffer, (FERReplayBuffer, FERDictReplayBuffer)):
-            defaults = inspect.signature(SAC.__init__).parameters
-            changed = [
-                f"{key}={getattr(self, key)!r}"
-                for key in self.KL_ARGUMENTS
-                if getattr(self, key) != defaults[key].default
-            ]
-            if changed:
-                warnings.warn(
-                    f"{', '.join(changed)} has no effect: the KL arguments of sb3_fer.SAC act only with a "
-                    f"FERReplayBuffer, not {type(buffer).__name__}",
-                    UserWarning,
-                    stacklevel=3,
-                )
+            self._warn_unused_kl_arguments()
             return
         needs_kl = self.kl_coef > 0 or buffer.window.d_kl_mid is not None
         if needs_kl and isinstance(buffer, FERDictReplayBuffer):
@@ -101,6 +91,20 @@ class SAC(ReplayHooks, StockSAC):
         # Stored even when neither eq. 17 nor eq. 18 is on, so that the fer/kl_* diagnostics are logged.
         if isinstance(buffer, FERReplayBuffer) and not self.use_sde and not buffer.stores_behaviour_policy:
             buffer.enable_behaviour_policy()
+
+    def _warn_unused_kl_arguments(self) -> None:
+        """Warn once (at construction) about KL arguments set away from their defaults without a FER buffer."""
+        defaults = inspect.signature(SAC.__init__).parameters
+        changed = [
+            f"{key}={getattr(self, key)!r}" for key in self.KL_ARGUMENTS if getattr(self, key) != defaults[key].default
+        ]
+        if changed:
+            warnings.warn(
+                f"{', '.join(changed)} has no effect: the KL arguments of sb3_fer.SAC act only with a "
+                f"FERReplayBuffer, not {type(self.replay_buffer).__name__}",
+                UserWarning,
+                stacklevel=4,
+            )
 
     @property
     def _uses_kl(self) -> bool:
