@@ -319,3 +319,17 @@ def test_collapse_is_measured_against_the_gain_for_negative_returns():
             rows.append(("EnvD-v0", "sac", "uniform", seed, t, value, t / 100))
     final = build_report(pd.DataFrame(rows, columns=COLUMNS), ReportConfig(**FAST)).final
     assert row(final, method="sac/uniform").collapsed == 1
+
+
+def test_finished_only_leaves_out_runs_in_progress(tmp_path):
+    directory = write(tmp_path / "bench", synthetic())
+    (directory / "runs").mkdir()
+    for seed in range(5):
+        for env in ENVS:
+            for buffer in ("uniform", "fer"):
+                if (env, buffer, seed) != ("EnvA-v0", "fer", 3):  # this one is still running
+                    (directory / "runs" / f"{env}__sac__{buffer}__seed{seed}.json").write_text("{}")
+    results, notes = load_results([directory], finished_only=True)
+    left = results[(results["env"] == "EnvA-v0") & (results["buffer"] == "fer")]
+    assert sorted(left["seed"].unique()) == [0, 1, 2, 4] and len(results) == len(synthetic()) - len(STEPS)
+    assert any(f"left out {len(STEPS)} rows of unfinished runs" in note for note in notes)

@@ -79,13 +79,15 @@ def read_results_csv(path: Path) -> tuple[pd.DataFrame, list[str]]:
     return frame.reset_index(drop=True), notes
 
 
-def load_results(directories: Sequence[str | Path]) -> tuple[pd.DataFrame, list[str]]:
+def load_results(directories: Sequence[str | Path], finished_only: bool = False) -> tuple[pd.DataFrame, list[str]]:
     """Concatenate the ``results.csv`` of every directory and drop repeated ``(env, algo, buffer, seed, step)``.
 
     Parameters
     ----------
     directories : sequence of path-like
         Result directories (shards of one benchmark or separate benchmarks).
+    finished_only : bool
+        Keep only the rows of runs whose ``runs/<run>.json`` exists (drop runs still in progress).
 
     Returns
     -------
@@ -102,6 +104,15 @@ def load_results(directories: Sequence[str | Path]) -> tuple[pd.DataFrame, list[
         if not path.is_file():
             raise ResultsError(f"{directory} has no results.csv")
         frame, file_notes = read_results_csv(path)
+        if finished_only:
+            finished = {p.stem for p in (directory / "runs").glob("*.json")}
+            run_ids = (
+                frame["env"] + "__" + frame["algo"] + "__" + frame["buffer"] + "__seed" + frame["seed"].astype(str)
+            )
+            unfinished = ~run_ids.isin(finished)
+            if unfinished.any():
+                file_notes.append(f"{path}: left out {int(unfinished.sum())} rows of unfinished runs")
+            frame = frame[~unfinished]
         notes += [f"read {len(frame)} rows from {path}", *file_notes]
         frames.append(frame.assign(source=order))
     results = pd.concat(frames, ignore_index=True)

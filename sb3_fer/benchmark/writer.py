@@ -25,6 +25,7 @@ def write_report(
     config: ReportConfig | None = None,
     allow_mixed_settings: bool = False,
     buffers: Sequence[str] | None = None,
+    finished_only: bool = False,
 ) -> tuple[str, Report]:
     """Load, compute, and write ``summary.md``, the PNGs and CSV tables into ``out_dir``.
 
@@ -40,13 +41,15 @@ def write_report(
         Merge runs of one method made with different settings instead of refusing.
     buffers : sequence of str, optional
         Report only these buffers (or variants); default all.
+    finished_only : bool
+        Leave out runs still in progress (no ``runs/<run>.json`` yet).
 
     Returns
     -------
     tuple of (str, Report)
         The markdown summary and the computed report.
     """
-    results, notes = load_results(directories)
+    results, notes = load_results(directories, finished_only)
     if buffers is not None:
         missing = sorted(set(buffers) - set(results["buffer"]))
         if missing:

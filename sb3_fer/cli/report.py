@@ -51,6 +51,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         "--buffers", nargs="+", metavar="NAME", help="report only these buffers or variants (default: all)"
     )
     parser.add_argument(
+        "--finished-only", action="store_true", help="leave out runs still in progress (no runs/<run>.json yet)"
+    )
+    parser.add_argument(
         "--allow-mixed-settings",
         action="store_true",
         help="merge runs of one method made with different settings (default: refuse, naming them)",
@@ -113,7 +116,9 @@ def run(args: argparse.Namespace) -> int:
         seed=args.seed,
     )
     try:
-        markdown, report = write_report(args.dirs, args.output, config, args.allow_mixed_settings, args.buffers)
+        markdown, report = write_report(
+            args.dirs, args.output, config, args.allow_mixed_settings, args.buffers, args.finished_only
+        )
     except ResultsError as error:
         raise UserError(str(error)) from None
     print(markdown)
