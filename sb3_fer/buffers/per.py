@@ -19,6 +19,7 @@ import inspect
 import warnings
 from typing import Any, NamedTuple
 
+import numba
 import numpy as np
 import torch as th
 from stable_baselines3.common.buffers import ReplayBuffer
@@ -207,13 +208,9 @@ class PERReplayBuffer(FlatGather, ReplayBuffer):
                 "PERReplayBuffer holds transitions but no priorities: call reset_priorities() after writing "
                 "the storage arrays without add()"
             ) from error
-        # The N and the total mass cancel in the normalised weight (p_i / p_min) ** -beta.
-        priorities /= self.tree.min
-        weights = np.power(priorities, -self._beta, out=priorities).astype(np.float32).reshape(-1, 1)
-        rows = leaves // self.n_envs if self.n_envs > 1 else leaves
-        indices = self._row_version.take(rows)
-        indices *= self.tree.capacity
-        indices += leaves
+        weights, indices = _weights_and_ids(
+            leaves, priorities, self.tree.min, self._beta, self._row_version, self.tree.capacity, self.n_envs
+        )
         return self._gather(leaves, weights, indices, env)
 
     def _gather(
@@ -254,22 +251,63 @@ class PERReplayBuffer(FlatGather, ReplayBuffer):
             raise ValueError(f"td_errors must be finite; got {np.count_nonzero(~np.isfinite(td))} NaN or inf values")
         if ids.size and (ids.dtype.kind not in "iu" or ids.min() < 0):
             raise ValueError("indices must be the non-negative integer ids returned by sample()")
-        priorities = np.abs(td)
-        priorities += self.eps
-        np.power(priorities, self.alpha, out=priorities)
-        if not np.isfinite(priorities).all():
-            raise ValueError(f"td_errors too large: (|td_error| + eps) ** {self.alpha} overflows")
         self.priorities_fed_back = True
-        versions, leaves = np.divmod(ids.astype(np.int64, copy=False), self.tree.capacity)
-        rows = leaves // self.n_envs if self.n_envs > 1 else leaves
-        fresh = self._row_version.take(rows) == versions
-        if not fresh.all():
-            leaves, priorities = leaves[fresh], priorities[fresh]
+        leaves, priorities, max_priority = _fresh_priorities(
+            ids.astype(np.int64, copy=False),
+            td,
+            self.eps,
+            self.alpha,
+            self.tree.capacity,
+            self.n_envs,
+            self._row_version,
+        )
+        if not np.isfinite(max_priority):
+            raise ValueError(f"td_errors too large: (|td_error| + eps) ** {self.alpha} overflows")
         if leaves.size == 0:
             return
-        np.maximum(priorities, _MIN_PRIORITY, out=priorities)
-        self.max_priority = max(self.max_priority, float(priorities.max()))
+        self.max_priority = max(self.max_priority, max_priority)
         self.tree._write(leaves, priorities)
+
+
+@numba.njit(cache=True, nogil=True)
+def _weights_and_ids(
+    leaves: np.ndarray,
+    priorities: np.ndarray,
+    min_priority: float,
+    beta: float,
+    row_version: np.ndarray,
+    capacity: int,
+    n_envs: int,
+) -> tuple[np.ndarray, np.ndarray]:
+    """IS weights ``(p_i / p_min) ** -beta`` (the N and the total mass cancel in the normalisation) as a
+    float32 ``(n, 1)`` column, and the ids ``version * capacity + leaf`` that ``update_priorities`` checks."""
+    weights = np.empty((leaves.shape[0], 1), dtype=np.float32)
+    ids = np.empty(leaves.shape[0], dtype=np.int64)
+    for i in range(leaves.shape[0]):
+        weights[i, 0] = (priorities[i] / min_priority) ** -beta
+        ids[i] = row_version[leaves[i] // n_envs] * capacity + leaves[i]
+    return weights, ids
+
+
+@numba.njit(cache=True, nogil=True)
+def _fresh_priorities(
+    ids: np.ndarray, td: np.ndarray, eps: float, alpha: float, capacity: int, n_envs: int, row_version: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, float]:
+    """Leaves and priorities ``max((|td| + eps) ** alpha, _MIN_PRIORITY)`` of the ids whose slot still holds
+    the sampled transition (its row's version unchanged), in order, and the largest priority (inf on
+    overflow)."""
+    leaves = np.empty(ids.shape[0], dtype=np.int64)
+    priorities = np.empty(ids.shape[0], dtype=np.float64)
+    count, largest = 0, 0.0
+    for i in range(ids.shape[0]):
+        version, leaf = ids[i] // capacity, ids[i] % capacity
+        if row_version[leaf // n_envs] != version:
+            continue  # overwritten or invalidated since it was sampled: the update is stale
+        priority = max((abs(td[i]) + eps) ** alpha, _MIN_PRIORITY)
+        leaves[count], priorities[count] = leaf, priority
+        largest = max(largest, priority)
+        count += 1
+    return leaves[:count], priorities[:count], largest
 
 
 _PER_AWARE = ("SAC", "TD3", "DDPG", "DQN")
