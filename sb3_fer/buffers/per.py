@@ -16,6 +16,7 @@ Invariants
 from __future__ import annotations
 
 import inspect
+import math
 import warnings
 from typing import Any, NamedTuple
 
@@ -261,7 +262,7 @@ class PERReplayBuffer(FlatGather, ReplayBuffer):
             self.n_envs,
             self._row_version,
         )
-        if not np.isfinite(max_priority):
+        if not math.isfinite(max_priority):
             raise ValueError(f"td_errors too large: (|td_error| + eps) ** {self.alpha} overflows")
         if leaves.size == 0:
             return

@@ -2,14 +2,16 @@
 
 In the style of Dopamine's ``sum_tree.py``. A batch of queries and a batch of writes each run in one
 compiled loop (numba): the tree is memory-bound, and per-level numpy calls cost more than the scalar
-work itself. Bulk rebuilds (``build``) and the wide root stay in numpy.
+work itself. Bulk rebuilds (``build``) and the wide root's prefix sums stay in numpy.
 
 Layout
 ------
-Both trees are binary trees stored in heap order in one float64 array each, of length ``2 * P`` where
-``P`` is the smallest power of two ``>= capacity``: the children of node ``i`` are ``2 i`` and
-``2 i + 1``, leaf ``j`` is node ``P + j``. Leaves ``capacity <= j < P`` are padding. Any capacity
-works, at the cost of at most twice the memory.
+Both trees are binary trees stored in heap order, interleaved in one C-order float64 array ``_nodes``
+of shape ``(2 * P, 2)``: ``_nodes[i, 0]`` is node ``i`` of the sum tree, ``_nodes[i, 1]`` the same node
+of the min tree, so a write finds both in the cache line its query loaded. ``P`` is the smallest
+power of two ``>= capacity``: the children of node ``i`` are ``2 i`` and ``2 i + 1``, leaf ``j`` is
+node ``P + j``. Leaves ``capacity <= j < P`` are padding. Any capacity works, at the cost of at most
+twice the memory: 32 bytes per leaf of ``P``.
 
 The root is wide: instead of the top ``log2(R)`` levels of a binary tree it has ``R = root_width``
 children, nodes ``R .. 2 R - 1``, and is not stored. A query finds its child with one ``searchsorted``
@@ -60,9 +62,19 @@ class SumTree:
         self._first_leaf = 1 << levels  # P
         self._root_width = min(int(root_width), self._first_leaf)  # R
         self.depth = levels - (self._root_width.bit_length() - 1)  # binary levels below the root's children
-        self._sum = np.zeros(2 * self._first_leaf, dtype=np.float64)
-        self._min = np.full(2 * self._first_leaf, np.inf, dtype=np.float64)
+        self._nodes = np.zeros((2 * self._first_leaf, 2), dtype=np.float64)
+        self._nodes[:, 1] = np.inf
         self._offsets: dict[int, np.ndarray] = {}
+
+    @property
+    def _sum(self) -> np.ndarray:
+        """The sum tree, a strided view of ``_nodes``."""
+        return self._nodes[:, 0]
+
+    @property
+    def _min(self) -> np.ndarray:
+        """The min tree, a strided view of ``_nodes``."""
+        return self._nodes[:, 1]
 
     @property
     def total(self) -> float:
@@ -77,8 +89,8 @@ class SumTree:
 
     def clear(self) -> None:
         """Empty every leaf."""
-        self._sum.fill(0.0)
-        self._min.fill(np.inf)
+        self._nodes[:, 0] = 0.0
+        self._nodes[:, 1] = np.inf
 
     def get(self, leaves: np.ndarray) -> np.ndarray:
         """Values of ``leaves`` (integers in ``[0, capacity)``, any shape); a new array of that shape."""
@@ -207,58 +219,68 @@ class SumTree:
 
     def _find(self, targets: np.ndarray, root_prefix: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Leaves and values for ``targets`` (consumed); ``root_prefix`` from ``_root_prefix_sums``."""
-        cumulative = root_prefix[1:]
-        # Child j of the root takes [cumulative[j-1], cumulative[j]): it is never empty, since its
-        # cumulative sum rises. Targets at or past the total go to the last non-empty child instead
-        # of past the end.
-        children = np.searchsorted(cumulative, targets, side="right")
-        np.minimum(children, np.searchsorted(cumulative, cumulative[-1], side="left"), out=children)
-        targets -= root_prefix.take(children)
-        children += self._root_width
-        nodes = _descend(self._sum, children, targets, self.depth)
-        values = self._sum.take(nodes)
-        nodes -= self._first_leaf
-        return nodes, values
+        return _find(self._nodes, root_prefix, targets, self._root_width, self.depth)
 
     def _write(self, leaves: np.ndarray, values: np.ndarray) -> None:
         """``set`` without the argument checks: ``leaves`` int64 in range, ``values`` finite ``>= 0``."""
         if len(leaves) == 0:
             return
-        _write(self._sum, self._min, leaves + self._first_leaf, np.asarray(values, dtype=np.float64), self.depth)
+        _write(self._nodes, leaves, np.asarray(values, dtype=np.float64), self.depth)
 
 
 @numba.njit(cache=True, nogil=True)
-def _descend(tree: np.ndarray, start: np.ndarray, targets: np.ndarray, depth: int) -> np.ndarray:
-    """Node index of the leaf each target falls in below node ``start`` (compiled: one scalar loop).
+def _find(
+    tree: np.ndarray, root_prefix: np.ndarray, targets: np.ndarray, width: int, depth: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """Leaf and value each target falls in (compiled; ``targets`` is consumed).
 
-    A target goes right when it is at least the left child's mass *and* the right child is non-empty;
-    the start node is non-empty and a target never enters an empty node, so every descent ends on a
-    non-empty leaf, even when float rounding puts a target at or past a node's mass.
+    Child ``j`` of the root takes ``[root_prefix[j], root_prefix[j + 1])``: it is never empty, since
+    the prefix sum rises over it; targets at or past the total go to the last non-empty child. Below
+    it, a target goes right when it is at least the left child's mass *and* the right child is
+    non-empty, and never enters an empty node, so every query ends on a non-empty leaf even when float
+    rounding puts a target at or past a node's mass.
+
+    The descent runs level by level over the whole batch rather than query by query: each level's
+    loads are then independent of one another, so their cache misses overlap instead of queueing
+    one behind the other down a single path.
     """
-    nodes = np.empty(start.shape[0], dtype=np.int64)
-    for i in range(start.shape[0]):
-        node, target = start[i], targets[i]
-        for _ in range(depth):
-            left = 2 * node
-            if target >= tree[left] and tree[left + 1] > 0.0:
-                target -= tree[left]
-                node = left + 1
+    cumulative = root_prefix[1:]
+    last = np.searchsorted(cumulative, cumulative[-1], side="left")
+    nodes = np.searchsorted(cumulative, targets, side="right")
+    for i in range(nodes.shape[0]):
+        child = min(nodes[i], last)
+        targets[i] -= root_prefix[child]
+        nodes[i] = child + width
+    for _ in range(depth):
+        for i in range(nodes.shape[0]):
+            left = 2 * nodes[i]
+            left_mass = tree[left, 0]
+            if targets[i] >= left_mass and tree[left + 1, 0] > 0.0:
+                targets[i] -= left_mass
+                nodes[i] = left + 1
             else:
-                node = left
-        nodes[i] = node
-    return nodes
+                nodes[i] = left
+    values = np.empty(nodes.shape[0], dtype=np.float64)
+    first_leaf = tree.shape[0] // 2
+    for i in range(nodes.shape[0]):
+        values[i] = tree[nodes[i], 0]
+        nodes[i] -= first_leaf
+    return nodes, values
 
 
 @numba.njit(cache=True, nogil=True)
-def _write(tree_sum: np.ndarray, tree_min: np.ndarray, nodes: np.ndarray, values: np.ndarray, depth: int) -> None:
-    """Write leaf ``nodes`` (heap indices) one after the other, each followed by its path to the root's
-    children: later writes win, and every parent ends as ``fl(left + right)`` of its final children."""
-    for i in range(nodes.shape[0]):
-        node, value = nodes[i], values[i]
-        tree_sum[node] = value
-        tree_min[node] = value if value > 0.0 else np.inf
+def _write(tree: np.ndarray, leaves: np.ndarray, values: np.ndarray, depth: int) -> None:
+    """Write ``leaves`` one after the other, each followed by its path to the root's children: later
+    writes win, and every parent ends as ``fl(left + right)`` (and ``min(left, right)``) of its final
+    children. The min sits beside the sum in the same cache line, so a write's loads hit the lines the
+    query that drew its leaf brought in."""
+    first_leaf = tree.shape[0] // 2
+    for i in range(leaves.shape[0]):
+        node, value = leaves[i] + first_leaf, values[i]
+        tree[node, 0] = value
+        tree[node, 1] = value if value > 0.0 else np.inf
         for _ in range(depth):
             left = node & ~1
             node >>= 1
-            tree_sum[node] = tree_sum[left] + tree_sum[left + 1]
-            tree_min[node] = min(tree_min[left], tree_min[left + 1])
+            tree[node, 0] = tree[left, 0] + tree[left + 1, 0]
+            tree[node, 1] = min(tree[left, 1], tree[left + 1, 1])
