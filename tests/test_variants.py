@@ -2,15 +2,17 @@
 
 import csv
 
+import gymnasium as gym
 import pytest
 import torch as th
 
+from sb3_fer import SAC, FERReplayBuffer
 from sb3_fer.benchmark.diagnostics_plots import load_diagnostics
 from sb3_fer.benchmark.writer import write_report
 from sb3_fer.cli.main import main
 from sb3_fer.zoo.builder import build_model, make_env_pair
 from sb3_fer.zoo.resolve import resolve_config
-from sb3_fer.zoo.variants import VARIANTS
+from sb3_fer.zoo.variants import VARIANTS, variant_kwargs
 
 TINY = {"n_timesteps": 300, "learning_starts": 64, "batch_size": 32, "buffer_size": 1000}
 TINY_POLICY = {"net_arch": [16]}
@@ -70,6 +72,55 @@ def test_paper_variant_is_bit_identical_to_the_default_entry():
     for (key, p), q in zip(default.policy.state_dict().items(), paper.policy.state_dict().values()):
         assert th.equal(p, q), key
     assert default.replay_buffer.sigma == paper.replay_buffer.sigma
+
+
+def _trained_sac(seed: int, **kwargs):
+    model = SAC(
+        "MlpPolicy",
+        gym.make("Pendulum-v1"),
+        learning_starts=64,
+        batch_size=32,
+        buffer_size=1000,
+        policy_kwargs=TINY_POLICY,
+        seed=seed,
+        device="cpu",
+        **kwargs,
+    )
+    model.learn(300)
+    return model
+
+
+def test_paper_variant_is_the_paper_method_written_out():
+    # The paper's method with every argument spelled out: the preset must stay this whatever the
+    # package's defaults are.
+    by_hand = _trained_sac(
+        3,
+        replay_buffer_class=FERReplayBuffer,
+        replay_buffer_kwargs={"beta1": 1 / 3, "d_kl_mid": 1.0},
+        kl_coef=1.0,
+        d_kl_max=5.0,
+        window_kl="mean",
+        kl_form="full",
+        kl_scale="none",
+    )
+    preset = _trained_sac(3, **variant_kwargs("fer-paper"))
+    for (key, p), q in zip(by_hand.policy.state_dict().items(), preset.policy.state_dict().values()):
+        assert th.equal(p, q), key
+    assert by_hand.replay_buffer.sigma == preset.replay_buffer.sigma
+
+
+@pytest.mark.parametrize("name", sorted(EXPECTED))
+def test_variant_kwargs_build_the_variant_in_python(name):
+    kl_coef, d_kl_max, d_kl_mid, beta1 = EXPECTED[name]
+    model = SAC("MlpPolicy", gym.make("Pendulum-v1"), buffer_size=100, device="cpu", **variant_kwargs(name))
+    assert (model.kl_coef, model.d_kl_max, model.replay_buffer.window.d_kl_mid) == (kl_coef, d_kl_max, d_kl_mid)
+    assert model.replay_buffer.beta1 == pytest.approx(beta1)
+    assert (model.window_kl, model.kl_form, model.kl_scale) == REPAIR.get(name, ("mean", "full", "none"))
+
+
+def test_variant_kwargs_refuses_an_unknown_name():
+    with pytest.raises(ValueError, match="'fer-nope'"):
+        variant_kwargs("fer-nope")
 
 
 def test_diagnostics_are_logged_and_in_range():

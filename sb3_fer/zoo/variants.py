@@ -12,6 +12,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
+from sb3_fer.buffers.registry import get_buffer_class
+
 
 @dataclass(frozen=True)
 class Variant:
@@ -27,8 +29,9 @@ VARIANTS: dict[str, Variant] = {
     "fer-paper": Variant(
         "fer",
         "the paper's SAC-FER: window, eq. 17 local adjustment fed by the batch mean KL, eq. 18 KL term",
+        # Every SAC option named, so that the preset stays the paper's method whatever the defaults become.
         {"d_kl_mid": 1.0},
-        {"kl_coef": 1.0, "d_kl_max": 5.0},
+        {"kl_coef": 1.0, "d_kl_max": 5.0, "window_kl": "mean", "kl_form": "full", "kl_scale": "none"},
     ),
     "fer-window": Variant("fer", "the FER window only (general sizing)", {"d_kl_mid": None}, {"kl_coef": 0.0}),
     "fer-eq17": Variant("fer", "window + eq. 17 local adjustment, no KL term", {"d_kl_mid": 1.0}, {"kl_coef": 0.0}),
@@ -64,6 +67,23 @@ VARIANTS.update(
         ),
     }
 )
+
+
+def variant_kwargs(name: str) -> dict[str, Any]:
+    """Keyword arguments that make ``sb3_fer.SAC(policy, env, **variant_kwargs(name))`` the variant ``name``.
+
+    ``replay_buffer_class`` is the variant's buffer class, ``replay_buffer_kwargs`` its buffer
+    arguments (the buffer's defaults for the rest, e.g. ``beta1 = 1/3``), and the variant's SAC
+    arguments (``kl_coef``, ``window_kl``, ...) follow. Raises ValueError for an unknown name.
+    """
+    variant = get_variant(name)
+    if variant is None:
+        raise ValueError(f"name must be one of {', '.join(VARIANTS)}; got {name!r}")
+    return {
+        "replay_buffer_class": get_buffer_class(variant.buffer),
+        "replay_buffer_kwargs": dict(variant.buffer_kwargs),
+        **variant.model_kwargs,
+    }
 
 
 def variant_names() -> list[str]:
