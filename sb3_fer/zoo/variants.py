@@ -1,8 +1,9 @@
 """Named variants of SAC-FER: which of the paper's three parts (window, eq. 17, eq. 18) are on.
 
 A variant is used wherever a buffer name is (``sb3-fer train --buffer``, ``sb3-fer bench --buffers``):
-it selects its buffer and overrides only the keys it names, on top of the entry's own values (so
-``beta1`` comes from the entry unless the variant fixes it). ``fer-paper`` is the paper's method and
+it selects its buffer, sets every SAC-FER option of ``sb3_fer.SAC`` (so that it means the same whatever
+the defaults are) and the buffer keys it names, on top of the entry's own values (so ``beta1`` comes
+from the entry unless the variant fixes it). ``fer-paper`` is the paper's method and
 equals the package's ``fer`` entries as shipped; the others are the ablation arms of
 ``docs/sac-fer-variants.md``.
 """
@@ -25,24 +26,28 @@ class Variant:
     model_kwargs: dict[str, Any] = field(default_factory=dict)
 
 
+def _sac(
+    kl_coef: float, d_kl_max: float = 5.0, window_kl: str = "mean", kl_form: str = "full", kl_scale: str = "none"
+) -> dict[str, Any]:
+    """Every SAC-FER option of ``sb3_fer.SAC``, so that a variant means the same whatever the defaults are."""
+    return {"kl_coef": kl_coef, "d_kl_max": d_kl_max, "window_kl": window_kl, "kl_form": kl_form, "kl_scale": kl_scale}
+
+
 VARIANTS: dict[str, Variant] = {
     "fer-paper": Variant(
         "fer",
         "the paper's SAC-FER: window, eq. 17 local adjustment fed by the batch mean KL, eq. 18 KL term",
-        # Every SAC option named, so that the preset stays the paper's method whatever the defaults become.
         {"d_kl_mid": 1.0},
-        {"kl_coef": 1.0, "d_kl_max": 5.0, "window_kl": "mean", "kl_form": "full", "kl_scale": "none"},
+        _sac(kl_coef=1.0),
     ),
-    "fer-window": Variant("fer", "the FER window only (general sizing)", {"d_kl_mid": None}, {"kl_coef": 0.0}),
-    "fer-eq17": Variant("fer", "window + eq. 17 local adjustment, no KL term", {"d_kl_mid": 1.0}, {"kl_coef": 0.0}),
-    "fer-eq18": Variant(
-        "fer", "window + eq. 18 KL term, no local adjustment", {"d_kl_mid": None}, {"kl_coef": 1.0, "d_kl_max": 5.0}
-    ),
+    "fer-window": Variant("fer", "the FER window only (general sizing)", {"d_kl_mid": None}, _sac(kl_coef=0.0)),
+    "fer-eq17": Variant("fer", "window + eq. 17 local adjustment, no KL term", {"d_kl_mid": 1.0}, _sac(kl_coef=0.0)),
+    "fer-eq18": Variant("fer", "window + eq. 18 KL term, no local adjustment", {"d_kl_mid": None}, _sac(kl_coef=1.0)),
     "fer-window-narrow": Variant(
         "fer",
         "window only, beta1 fixed at 1/9 (the width eq. 17 pins the paper's method to)",
         {"d_kl_mid": None, "beta1": 1.0 / 9.0},
-        {"kl_coef": 0.0},
+        _sac(kl_coef=0.0),
     ),
 }
 
@@ -57,13 +62,13 @@ VARIANTS.update(
             "repair candidate: eq. 17 fed by the batch median KL; eq. 18 on the mean shift only "
             "(no reward for shrinking the std), scaled by SAC's entropy coefficient",
             {"d_kl_mid": 1.0},
-            {"kl_coef": 1.0, "d_kl_max": 5.0, "window_kl": "median", "kl_form": "mean_only", "kl_scale": "ent_coef"},
+            _sac(kl_coef=1.0, window_kl="median", kl_form="mean_only", kl_scale="ent_coef"),
         ),
         "fer-weak-kl": Variant(
             "fer",
             "repair candidate: eq. 17 fed by the batch median KL; the paper's eq. 18 term at a tenth of its weight",
             {"d_kl_mid": 1.0},
-            {"kl_coef": 0.1, "d_kl_max": 5.0, "window_kl": "median"},
+            _sac(kl_coef=0.1, window_kl="median"),
         ),
     }
 )
