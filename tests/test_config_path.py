@@ -151,3 +151,16 @@ def test_train_names_tensorboard_runs_by_algo_and_buffer(tmp_path):
     assert [path.name for path in (tmp_path / "tb").iterdir()] == ["sac_uniform_Pendulum-v1_1_1"]
     config = yaml.safe_load((tmp_path / "logs" / "sac" / "Pendulum-v1_1" / "config.yml").read_text())
     assert "kl_coef" not in config and "d_kl_max" not in config and config["replay_buffer_class"] == "uniform"
+
+
+def test_tune_does_not_search_d_kl_max_without_a_kl_term(tmp_path, capsys):
+    tune = ["tune", "--algo", "sac", "--env", "Pendulum-v1", "-n", "100", "--n-evaluations", "1", "--eval-episodes"]
+    tune += ["1", "--n-trials", "1", "-f", str(tmp_path), "--sampler", "random", "-v", "0", "-params", *PARAMS[:3]]
+    assert main([*tune, "kl_coef:0"]) == 0
+    out = capsys.readouterr().out
+    assert "d_kl_max is not tuned: kl_coef is 0" in out and "tuning beta1\n" in out
+    storage = f"sqlite:///{tmp_path / 'optuna.db'}"
+    (trial,) = optuna.load_study(study_name="sac-Pendulum-v1-fer", storage=storage).trials
+    assert trial.params.keys() == {"beta1"}
+    assert main([*tune, "kl_coef:0.5", "--study-name", "with-kl"]) == 0
+    assert "tuning beta1, d_kl_max" in capsys.readouterr().out

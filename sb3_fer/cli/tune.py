@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import copy
+import inspect
 import sys
 import time
 from collections.abc import Callable, Collection
@@ -61,13 +62,16 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.set_defaults(func=run)
 
 
-def sample_params(trial: Any, algo: str, tune_algo_params: bool, fixed: Collection[str] = ()) -> dict[str, Any]:
+def sample_params(
+    trial: Any, algo: str, tune_algo_params: bool, fixed: Collection[str] = (), kl_term: bool = True
+) -> dict[str, Any]:
     """One trial's parameters, by Optuna's ``suggest_*`` (names as in hyperparams files).
 
     Keys in ``fixed`` (given with ``-params``) are not sampled: the entry's resolved value is kept.
+    ``d_kl_max`` is sampled for SAC only when it has an eq. 18 term (``kl_term``: ``kl_coef > 0``).
     """
     space: dict[str, Callable[[], Any]] = {"beta1": lambda: trial.suggest_float("beta1", *BETA1_RANGE, log=True)}
-    if algo == "sac":
+    if algo == "sac" and kl_term:
         space["d_kl_max"] = lambda: trial.suggest_float("d_kl_max", *D_KL_MAX_RANGE, log=True)
     if tune_algo_params:
         space.update(
@@ -79,9 +83,9 @@ def sample_params(trial: Any, algo: str, tune_algo_params: bool, fixed: Collecti
     return {key: suggest() for key, suggest in space.items() if key not in fixed}
 
 
-def tuned_keys(algo: str, tune_algo_params: bool, fixed: Collection[str]) -> list[str]:
+def tuned_keys(algo: str, tune_algo_params: bool, fixed: Collection[str], kl_term: bool = True) -> list[str]:
     """The names ``sample_params`` samples, in its order."""
-    keys = ["beta1", *(["d_kl_max"] if algo == "sac" else [])]
+    keys = ["beta1", *(["d_kl_max"] if algo == "sac" and kl_term else [])]
     keys += ["learning_rate", "batch_size", "tau", "gamma"] if tune_algo_params else []
     return [key for key in keys if key not in fixed]
 
@@ -161,7 +165,7 @@ def make_objective(args: argparse.Namespace, base: RunConfig) -> Any:
     fixed = fixed_keys(args)
 
     def objective(trial: optuna.Trial) -> float:
-        params = sample_params(trial, args.algo, args.tune_sac_params, fixed)
+        params = sample_params(trial, args.algo, args.tune_sac_params, fixed, args.algo == "sac" and has_kl_term(base))
         for previous in trial.study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,)):
             if previous.params == params:
                 # A resumed or concurrent worker drew a finished trial's point again: do not train it twice.
@@ -197,6 +201,14 @@ def make_sampler(name: str, n_startup_trials: int, seed: int) -> Any:
     return optuna.samplers.RandomSampler(seed=seed)
 
 
+def has_kl_term(config: RunConfig) -> bool:
+    """Whether a SAC ``config`` has an eq. 18 term (``kl_coef > 0``, the entry's or ``sb3_fer.SAC``'s default)."""
+    from sb3_fer.algorithms.sac import SAC
+
+    default = inspect.signature(SAC.__init__).parameters["kl_coef"].default
+    return float(config.model_kwargs.get("kl_coef", default)) > 0
+
+
 def fixed_keys(args: argparse.Namespace) -> set[str]:
     """Keys given with ``-params``: held at their value, never sampled."""
     from sb3_fer.zoo import parse_override
@@ -221,7 +233,10 @@ def run(args: argparse.Namespace) -> int:
     file_timesteps = resolve_config(args.algo, args.env, args.conf_file, "fer", args.hyperparams).n_timesteps
     base.n_envs = args.n_envs or base.n_envs
     fixed = fixed_keys(args)
-    tuned = tuned_keys(args.algo, args.tune_sac_params, fixed)
+    kl_term = args.algo == "sac" and has_kl_term(base)
+    tuned = tuned_keys(args.algo, args.tune_sac_params, fixed, kl_term)
+    if args.algo == "sac" and not kl_term and "d_kl_max" not in fixed:
+        print("d_kl_max is not tuned: kl_coef is 0, so SAC-FER has no eq. 18 term for it to bound")
     if not tuned:
         raise UserError("every tuned parameter is fixed by -params: nothing to search")
     held = [key for key in tuned_keys(args.algo, args.tune_sac_params, ()) if key in fixed]
