@@ -47,10 +47,10 @@ def test_train_end_to_end_saves_a_reloadable_model(tmp_path):
     model = SAC.load(run_dir / "Pendulum-v1.zip", device="cpu")
     assert model.replay_buffer_class is FERReplayBuffer
     assert model.replay_buffer_kwargs["beta1"] == 0.25  # the shortcut merged into the entry's kwargs...
-    assert model.replay_buffer_kwargs["d_kl_mid"] == 1.0  # ...which it kept
+    assert model.replay_buffer_kwargs["d_kl_mid"] is None  # ...which it kept
     config = yaml.safe_load((run_dir / "config.yml").read_text())
     assert config["n_timesteps"] == 300 and config["replay_buffer_class"] == "fer"
-    assert config["replay_buffer_kwargs"] == "dict(beta1=0.25, d_kl_mid=1.0)"
+    assert config["replay_buffer_kwargs"] == "dict(beta1=0.25, d_kl_mid=None)"
     assert parse_hyperparams(config).policy == "MlpPolicy"  # the saved entry loads back
     assert np.load(run_dir / "evaluations.npz")["timesteps"].tolist() == [150, 300]
     with open(run_dir / "evaluations.csv") as stream:
@@ -72,8 +72,8 @@ def test_train_other_buffer_and_buffer_kwargs_override(tmp_path):
 
 def test_resolve_config_buffer_kwargs_rules():
     entry_kwargs = parse_hyperparams(load_hyperparams("sac", "Pendulum-v1")).buffer_kwargs
-    assert entry_kwargs == {"beta1": pytest.approx(1 / 3), "d_kl_mid": 1.0}
-    assert resolve_config("sac", "Pendulum-v1", params=["beta1:0.2"]).buffer_kwargs == {"beta1": 0.2, "d_kl_mid": 1.0}
+    assert entry_kwargs == {"beta1": pytest.approx(1 / 3), "d_kl_mid": None}
+    assert resolve_config("sac", "Pendulum-v1", params=["beta1:0.2"]).buffer_kwargs == {"beta1": 0.2, "d_kl_mid": None}
     replaced = resolve_config("sac", "Pendulum-v1", params=["replay_buffer_kwargs:dict(beta1=0.2)"])
     assert replaced.buffer_kwargs == {"beta1": 0.2}
     assert resolve_config("sac", "Pendulum-v1", buffer="uniform").buffer_kwargs == {}
@@ -88,7 +88,8 @@ def trial_params(storage, study_name):
 
 
 def test_tune_writes_a_study_and_a_best_entry(tmp_path):
-    assert main([*TUNE, "--n-trials", "2", "-f", str(tmp_path), "-v", "0", *TINY]) == 0
+    # With an eq. 18 term (kl_coef > 0; the default entry has none) d_kl_max is searched too.
+    assert main([*TUNE, "--n-trials", "2", "-f", str(tmp_path), "-v", "0", *TINY, "kl_coef:1.0"]) == 0
     params = trial_params(f"sqlite:///{tmp_path / 'optuna.db'}", "sac-Pendulum-v1-fer")
     assert len(params) == 2 and all(set(p) == {"beta1", "d_kl_max"} for p in params)
     assert all(0.05 <= p["beta1"] <= 1 and 0.5 <= p["d_kl_max"] <= 50 for p in params)
@@ -124,7 +125,7 @@ def test_pruner_stops_a_trial_through_the_evaluation_callback():
         hyperparams=[],
     )
     args.tune_sac_params = True
-    base = resolve_config("sac", "Pendulum-v1", buffer="fer", params=TINY[1:])
+    base = resolve_config("sac", "Pendulum-v1", buffer="fer", params=[*TINY[1:], "kl_coef:1.0"])
     study = optuna.create_study(direction="maximize", pruner=optuna.pruners.ThresholdPruner(lower=1e9))
     study.optimize(make_objective(args, base), n_trials=1)
     trial = study.trials[0]

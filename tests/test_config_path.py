@@ -42,7 +42,7 @@ def test_train_tune_and_bench_build_the_same_model():
     (reference, batch), others = models[0], models[1:]
     for model, other_batch in others:
         assert type(model) is type(reference) and type(model.replay_buffer) is type(reference.replay_buffer)
-        assert model.replay_buffer_kwargs == reference.replay_buffer_kwargs == {"beta1": 0.2, "d_kl_mid": 1.0}
+        assert model.replay_buffer_kwargs == reference.replay_buffer_kwargs == {"beta1": 0.2, "d_kl_mid": None}
         assert (model.batch_size, model.learning_starts) == (reference.batch_size, reference.learning_starts)
         for field in ("observations", "actions", "rewards"):
             assert th.equal(getattr(other_batch, field), getattr(batch, field))
@@ -134,7 +134,7 @@ def test_malformed_yaml_is_one_line_with_file_and_line(tmp_path, capsys):
 def test_config_keeps_only_keys_that_take_effect_and_sac_warns_about_unused_kl_arguments(tmp_path):
     uniform = resolve_config("sac", "Pendulum-v1", buffer="uniform")
     assert "kl_coef" not in uniform.model_kwargs and "d_kl_max" not in uniform.model_kwargs
-    assert resolve_config("sac", "Pendulum-v1", buffer="fer").model_kwargs["kl_coef"] == 1.0
+    assert resolve_config("sac", "Pendulum-v1", buffer="fer").model_kwargs["kl_coef"] == 0.0
     env = make_env_pair("Pendulum-v1", uniform, 0, with_eval=False)[0]
     with pytest.warns(UserWarning, match="kl_coef=0.5 has no effect.*ReplayBuffer") as record:
         sb3_fer.SAC("MlpPolicy", env, kl_coef=0.5, replay_buffer_class=ReplayBuffer)

@@ -80,7 +80,7 @@ def test_kl_term_changes_training():
 def test_sigma_stays_within_ratio_bounds_and_moves():
     kwargs = small(replay_buffer_class=FERReplayBuffer)
     kwargs["replay_buffer_kwargs"] = {"beta1": 0.5, "d_kl_mid": 0.05, "ratio_bounds": (0.5, 2.0)}
-    model = sb3_fer.SAC("MlpPolicy", pendulum(), **kwargs)
+    model = sb3_fer.SAC("MlpPolicy", pendulum(), kl_coef=1.0, **kwargs)  # the paper's eq. 18 drives the KL up
     ratios = []
 
     class Watch(BaseCallback):
@@ -126,7 +126,12 @@ def test_tensorboard_scalars(tmp_path):
     from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
     model = sb3_fer.SAC(
-        "MlpPolicy", pendulum(), replay_buffer_class=FERReplayBuffer, tensorboard_log=str(tmp_path), **small()
+        "MlpPolicy",
+        pendulum(),
+        replay_buffer_class=FERReplayBuffer,
+        kl_coef=1.0,
+        tensorboard_log=str(tmp_path),
+        **small(),
     )
     model.learn(600, log_interval=1)  # Pendulum episodes are 200 steps: three dumps
     run_dir = next(tmp_path.iterdir())
@@ -157,7 +162,15 @@ def test_save_load_roundtrip(tmp_path):
 
 def test_use_sde_with_kl_is_refused():
     with pytest.raises(ValueError, match="use_sde"):
-        sb3_fer.SAC("MlpPolicy", pendulum(), use_sde=True, replay_buffer_class=FERReplayBuffer, **small())
+        sb3_fer.SAC("MlpPolicy", pendulum(), use_sde=True, kl_coef=1.0, replay_buffer_class=FERReplayBuffer, **small())
+    with pytest.raises(ValueError, match="use_sde"):  # eq. 17 alone needs the KL too
+        sb3_fer.SAC(
+            "MlpPolicy",
+            pendulum(),
+            use_sde=True,
+            replay_buffer_class=FERReplayBuffer,
+            **small(replay_buffer_kwargs={"d_kl_mid": 1.0}),
+        )
     # Without the KL term and the local adjustment, gSDE with FER is fine.
     sb3_fer.SAC(
         "MlpPolicy",
@@ -225,8 +238,8 @@ def test_window_kl_statistic_is_what_eq17_receives(window_kl, monkeypatch):
 @pytest.mark.parametrize("options", [{"kl_form": "mean_only"}, {"kl_scale": "ent_coef"}])
 def test_repair_options_change_the_actor_update_only(options):
     kwargs = small(replay_buffer_class=FERReplayBuffer, replay_buffer_kwargs={"d_kl_mid": None})
-    paper = trained(sb3_fer.SAC, 200, "MlpPolicy", pendulum(), **kwargs)
-    repaired = trained(sb3_fer.SAC, 200, "MlpPolicy", pendulum(), **options, **kwargs)
+    paper = trained(sb3_fer.SAC, 200, "MlpPolicy", pendulum(), kl_coef=1.0, **kwargs)
+    repaired = trained(sb3_fer.SAC, 200, "MlpPolicy", pendulum(), kl_coef=1.0, **options, **kwargs)
     actor_a, actor_b = paper.actor.state_dict(), repaired.actor.state_dict()
     assert any(not th.equal(actor_a[k], actor_b[k]) for k in actor_a)
     assert repaired.logger.name_to_value["fer/kl_term"] > 0

@@ -1,4 +1,4 @@
-"""SAC-FER variants: each builds what it names, the paper preset is today's default, diagnostics in range."""
+"""SAC-FER variants: each builds what it names, the paper preset stays the paper, diagnostics in range."""
 
 import csv
 
@@ -62,9 +62,10 @@ def test_variant_builds_the_configuration_it_names(name):
     assert config.buffer_kwargs["beta1"] == 0.5 and config.buffer_kwargs["d_kl_mid"] == d_kl_mid
 
 
-def test_paper_variant_is_bit_identical_to_the_default_entry():
+def test_default_entry_is_bit_identical_to_the_window_variant():
+    # The package's default SAC-FER since issue #11 is FER's window alone (benchmarks/RESULTS.md 5.8).
     runs = []
-    for name in ("fer", "fer-paper"):  # built and trained one after the other: SB3 seeds globally
+    for name in ("fer", "fer-window"):  # built and trained one after the other: SB3 seeds globally
         model = build(name, seed=5)
         model.learn(300)
         runs.append(model)

@@ -22,11 +22,13 @@ from sb3_fer.validation import check_choice, check_number
 class SAC(ReplayHooks, StockSAC):
     """``stable_baselines3.SAC`` that knows FER and PER buffers; with any other buffer it *is* stock SAC.
 
-    With a ``FERReplayBuffer`` it stores the actor's pre-tanh Gaussian for every collected transition,
-    adds ``-kl_coef * min(KL(pi_current || pi_old), d_kl_max)`` per sample to the actor loss (eq. 18)
-    and reports each batch's mean KL (``window_kl``) to the buffer for the local window adjustment
-    (eq. 17). Those are the paper's defaults; the other options are the repairs of
-    ``docs/sac-fer-variants.md``.
+    With a ``FERReplayBuffer`` it stores the actor's pre-tanh Gaussian for every collected transition
+    and logs the KL diagnostics (``fer/kl_*``). By default that is all: FER's window alone, the
+    package's default since issue #11 (``docs/sac-fer-variants.md``). With ``kl_coef > 0`` it adds
+    ``-kl_coef * min(KL(pi_current || pi_old), d_kl_max)`` per sample to the actor loss (eq. 18), and
+    with the buffer's ``d_kl_mid`` set it reports each batch's KL statistic (``window_kl``) to the
+    buffer for the local window adjustment (eq. 17): the paper's method is ``kl_coef=1`` with
+    ``d_kl_mid=1`` (``sb3_fer.zoo.variants.variant_kwargs("fer-paper")``).
     With a prioritized buffer (``PERReplayBuffer``) it weights the critic loss by the IS weights,
     feeds ``mean_i |Q_i - y|`` back as priorities and anneals ``beta`` to 1 over the run.
 
@@ -35,7 +37,8 @@ class SAC(ReplayHooks, StockSAC):
     *args, **kwargs
         Exactly those of ``stable_baselines3.SAC``.
     kl_coef : float
-        Weight of the KL-distance term (``>= 0``; the paper has none, i.e. 1). 0 turns the term off.
+        Weight of the KL-distance term (``>= 0``). Default 0: no term. The paper's is 1 (it has no
+        coefficient).
     d_kl_max : float
         ``D_KL,max``: per-sample clamp of the KL term, beyond which it gives no gradient (paper: 5).
     window_kl : {"mean", "median", "clamped_mean"}
@@ -57,7 +60,7 @@ class SAC(ReplayHooks, StockSAC):
     def __init__(
         self,
         *args: Any,
-        kl_coef: float = 1.0,
+        kl_coef: float = 0.0,
         d_kl_max: float = 5.0,
         window_kl: str = "mean",
         kl_form: str = "full",

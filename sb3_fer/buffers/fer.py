@@ -88,8 +88,9 @@ class FERReplayBuffer(_FocusedSampling, FlatGather, ReplayBuffer):
     beta1 : float
         General sizing factor, ``sigma = beta1 * N + beta2`` (default 1/3, the paper's choice).
     d_kl_mid : float or "auto" or None
-        ``D_KL,mid`` of the local adjustment (eq. 17); ``None`` turns it off. It only acts when an
-        algorithm reports batch KLs (``sb3_fer.SAC``); with stock SB3 algorithms ``beta2`` stays 0.
+        ``D_KL,mid`` of the local adjustment (eq. 17); ``None`` (the default since issue #11) turns it
+        off; the paper's is 1.0. It only acts when an algorithm reports batch KLs (``sb3_fer.SAC``);
+        with stock SB3 algorithms ``beta2`` stays 0.
     ratio_bounds : tuple of float
         Clipping range of ``D_KL,mid / D_KL``.
     kl_smoothing : float
@@ -102,7 +103,7 @@ class FERReplayBuffer(_FocusedSampling, FlatGather, ReplayBuffer):
         self,
         *args: Any,
         beta1: float = 1.0 / 3.0,
-        d_kl_mid: float | str | None = 1.0,
+        d_kl_mid: float | str | None = None,
         ratio_bounds: tuple[float, float] = (1.0 / 3.0, 3.0),
         kl_smoothing: float = 0.05,
         **kwargs: Any,
@@ -182,7 +183,7 @@ class FERDictReplayBuffer(_FocusedSampling, DictReplayBuffer):
         self,
         *args: Any,
         beta1: float = 1.0 / 3.0,
-        d_kl_mid: float | str | None = 1.0,
+        d_kl_mid: float | str | None = None,
         ratio_bounds: tuple[float, float] = (1.0 / 3.0, 3.0),
         kl_smoothing: float = 0.05,
         n_steps: int = 1,

@@ -63,7 +63,7 @@ class FocusedWindow:
         General sizing factor (``> 0``; the paper uses 1/3).
     d_kl_mid : float or "auto" or None
         ``D_KL,mid`` of eq. 17. A float fixes it; ``"auto"`` uses the running median of the last
-        ``kl_window`` reported batch KLs; ``None`` disables the local adjustment (``beta2 = 0``).
+        ``kl_window`` reported batch KLs; ``None`` (the default) disables the local adjustment (``beta2 = 0``).
     ratio_bounds : tuple of float
         ``(ratio_min, ratio_max)`` clipping ``D_mid / D_KL`` so that sigma stays finite and positive.
     kl_smoothing : float
@@ -75,7 +75,7 @@ class FocusedWindow:
     def __init__(
         self,
         beta1: float = 1.0 / 3.0,
-        d_kl_mid: float | str | None = 1.0,
+        d_kl_mid: float | str | None = None,
         ratio_bounds: tuple[float, float] = (1.0 / 3.0, 3.0),
         kl_smoothing: float = 0.05,
         kl_window: int = 1000,

@@ -2,7 +2,9 @@
 # Values for MuJoCo follow the paper's Tables 2-4 (256-256, lr 3e-4, batch 256, tau 5e-3, gamma 0.99,
 # buffer 1e6) with the zoo's 10k random warm-up steps. `replay_buffer_class` is a registry name
 # (uniform, fer, per, ere, cer); its `replay_buffer_kwargs` apply only to that buffer.
-# `kl_coef` and `d_kl_max` are sb3_fer.SAC's eq. 18 parameters (FER buffer only).
+# The `fer` entries are the package's default SAC-FER, FER's window alone (`d_kl_mid=None`, `kl_coef: 0.0`;
+# benchmarks/RESULTS.md section 5). The paper's method (eq. 17 and eq. 18 on) is `--buffer fer-paper`;
+# `kl_coef`, `d_kl_max`, `window_kl`, `kl_form` and `kl_scale` are sb3_fer.SAC's (FER buffer only).
 # For rl_zoo3 itself use the Python modules: `-conf sb3_fer.zoo.sac` (same content, real classes).
 # rl_zoo3 builds stock SB3 SAC, so that module drops kl_coef and d_kl_max: FER sampling, no KL term.
 #
@@ -20,9 +22,8 @@ Pendulum-v1:
   learning_starts: 1000
   batch_size: 256
   replay_buffer_class: fer
-  replay_buffer_kwargs: "dict(beta1=1/3, d_kl_mid=1.0)"
-  kl_coef: 1.0
-  d_kl_max: 5.0
+  replay_buffer_kwargs: "dict(beta1=1/3, d_kl_mid=None)"
+  kl_coef: 0.0
   policy_kwargs: "dict(net_arch=[64, 64])"
 
 InvertedDoublePendulum-v5: &mujoco
@@ -38,9 +39,8 @@ InvertedDoublePendulum-v5: &mujoco
   gradient_steps: 1
   ent_coef: 'auto'
   replay_buffer_class: fer
-  replay_buffer_kwargs: "dict(beta1=1/3, d_kl_mid=1.0)"
-  kl_coef: 1.0
-  d_kl_max: 5.0
+  replay_buffer_kwargs: "dict(beta1=1/3, d_kl_mid=None)"
+  kl_coef: 0.0
   policy_kwargs: "dict(net_arch=[256, 256])"
 
 Hopper-v5:
@@ -73,7 +73,6 @@ racetrack-v1:
   train_freq: 1
   gradient_steps: 1
   replay_buffer_class: fer
-  replay_buffer_kwargs: "dict(beta1=1/3, d_kl_mid=1.0)"
-  kl_coef: 1.0
-  d_kl_max: 5.0
+  replay_buffer_kwargs: "dict(beta1=1/3, d_kl_mid=None)"
+  kl_coef: 0.0
   policy_kwargs: "dict(net_arch=[256, 256])"
