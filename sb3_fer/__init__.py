@@ -12,7 +12,7 @@ from sb3_fer.buffers import (
     register_buffer,
 )
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"
 
 __all__ = [
     "DDPG",
