@@ -163,9 +163,10 @@ def make_objective(args: argparse.Namespace, base: RunConfig) -> Any:
     eval_freq = max(args.n_timesteps // (args.n_evaluations * base.n_envs), 1)
 
     fixed = fixed_keys(args)
+    kl_term = has_kl_term(args.algo, base)
 
     def objective(trial: optuna.Trial) -> float:
-        params = sample_params(trial, args.algo, args.tune_sac_params, fixed, args.algo == "sac" and has_kl_term(base))
+        params = sample_params(trial, args.algo, args.tune_sac_params, fixed, kl_term)
         for previous in trial.study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,)):
             if previous.params == params:
                 # A resumed or concurrent worker drew a finished trial's point again: do not train it twice.
@@ -201,8 +202,10 @@ def make_sampler(name: str, n_startup_trials: int, seed: int) -> Any:
     return optuna.samplers.RandomSampler(seed=seed)
 
 
-def has_kl_term(config: RunConfig) -> bool:
-    """Whether a SAC ``config`` has an eq. 18 term (``kl_coef > 0``, the entry's or ``sb3_fer.SAC``'s default)."""
+def has_kl_term(algo: str, config: RunConfig) -> bool:
+    """Whether ``config`` trains SAC with an eq. 18 term (``kl_coef > 0``, the entry's or ``sb3_fer.SAC``'s default)."""
+    if algo != "sac":
+        return False
     from sb3_fer.algorithms.sac import SAC
 
     default = inspect.signature(SAC.__init__).parameters["kl_coef"].default
@@ -233,7 +236,7 @@ def run(args: argparse.Namespace) -> int:
     file_timesteps = resolve_config(args.algo, args.env, args.conf_file, "fer", args.hyperparams).n_timesteps
     base.n_envs = args.n_envs or base.n_envs
     fixed = fixed_keys(args)
-    kl_term = args.algo == "sac" and has_kl_term(base)
+    kl_term = has_kl_term(args.algo, base)
     tuned = tuned_keys(args.algo, args.tune_sac_params, fixed, kl_term)
     if args.algo == "sac" and not kl_term and "d_kl_max" not in fixed:
         print("d_kl_max is not tuned: kl_coef is 0, so SAC-FER has no eq. 18 term for it to bound")

@@ -3,9 +3,9 @@
 A variant is used wherever a buffer name is (``sb3-fer train --buffer``, ``sb3-fer bench --buffers``):
 it selects its buffer, sets every SAC-FER option of ``sb3_fer.SAC`` (so that it means the same whatever
 the defaults are) and the buffer keys it names, on top of the entry's own values (so ``beta1`` comes
-from the entry unless the variant fixes it). ``fer-paper`` is the paper's method and
-equals the package's ``fer`` entries as shipped; the others are the ablation arms of
-``docs/sac-fer-variants.md``.
+from the entry unless the variant fixes it). ``fer-paper`` is the paper's method; ``fer-window``
+equals the package's ``fer`` entries as shipped (the default since issue #11); the others are the
+ablation arms and repair candidates of ``docs/sac-fer-variants.md``.
 """
 
 from __future__ import annotations
