@@ -18,16 +18,20 @@ import torch as th
 from stable_baselines3.common.env_util import make_vec_env
 
 import sb3_fer
+from sb3_fer.zoo.variants import variant_kwargs
 
+# Each configuration names what it measures, whatever the package's defaults are: the default SAC-FER
+# (window only since 0.2.0) and the paper's are separate rows.
 CONFIGS = {
-    "stock SAC + uniform": (sb3.SAC, None, {}),
-    "stock SAC + FERReplayBuffer": (sb3.SAC, sb3_fer.FERReplayBuffer, {}),
-    "sb3_fer.SAC + FER (KL term, eq. 17/18)": (sb3_fer.SAC, sb3_fer.FERReplayBuffer, {}),
-    "sb3_fer.SAC + PERReplayBuffer": (sb3_fer.SAC, sb3_fer.PERReplayBuffer, {}),
+    "stock SAC + uniform": (sb3.SAC, {}),
+    "stock SAC + FERReplayBuffer": (sb3.SAC, {"replay_buffer_class": sb3_fer.FERReplayBuffer}),
+    "sb3_fer.SAC + FER, default (window only)": (sb3_fer.SAC, variant_kwargs("fer-window")),
+    "sb3_fer.SAC + FER, fer-paper (eq. 17, 18)": (sb3_fer.SAC, variant_kwargs("fer-paper")),
+    "sb3_fer.SAC + PERReplayBuffer": (sb3_fer.SAC, {"replay_buffer_class": sb3_fer.PERReplayBuffer}),
 }
 
 
-def build(algo, buffer_class, extra, env_id: str, learning_starts: int):
+def build(algo, kwargs, env_id: str, learning_starts: int):
     return algo(
         "MlpPolicy",
         make_vec_env(env_id, n_envs=1, seed=0),
@@ -37,11 +41,10 @@ def build(algo, buffer_class, extra, env_id: str, learning_starts: int):
         batch_size=256,
         tau=0.005,
         gamma=0.99,
-        replay_buffer_class=buffer_class,
         policy_kwargs={"net_arch": [256, 256]},
         seed=0,
         device="cpu",
-        **extra,
+        **kwargs,
     )
 
 
@@ -62,10 +65,10 @@ def print_table(seconds: dict[str, list[float]], reference: str, title: str) -> 
     """Median env steps per second of every configuration, and its ratio to ``reference``'s."""
     base = statistics.median(seconds[reference])
     print(title)
-    print(f"{'configuration':<42}{'env steps/s':>12}{'vs ' + reference:>30}")
+    print(f"{'configuration':<46}{'env steps/s':>12}{'vs ' + reference:>30}")
     for name, times in seconds.items():
         per_step = statistics.median(times)
-        print(f"{name:<42}{1 / per_step:>12.1f}{base / per_step:>30.3f}")
+        print(f"{name:<46}{1 / per_step:>12.1f}{base / per_step:>30.3f}")
 
 
 def main() -> None:
