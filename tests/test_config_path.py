@@ -81,6 +81,36 @@ def test_report_refuses_to_merge_one_method_run_with_different_settings(tmp_path
     assert main(["report", a, b, "-o", str(tmp_path / "r"), "--n-resamples", "200", "--allow-mixed-settings"]) == 0
 
 
+def test_report_shows_what_each_method_ran_and_refuses_runs_that_record_no_settings(tmp_path, capsys):
+    # "fer" is the window alone since 0.2.0 and fer-paper the paper's method: the table says so from the runs.
+    a, b = tmp_path / "a", tmp_path / "b"
+    assert main([*BENCH[:4], "fer", "fer-paper", *BENCH[5:], "-n", "100", "-o", str(a)]) == 0
+    assert main(["report", str(a), "-o", str(tmp_path / "r"), "--n-resamples", "200"]) == 0
+    summary = (tmp_path / "r" / "summary.md").read_text()
+    table = summary.split("## Settings of each method")[1].split("## Learning curves")[0]
+    rows = {line.split(" | ")[1]: line for line in table.splitlines() if line.startswith("| Pendulum-v1")}
+    assert rows.keys() == {"sac/fer", "sac/fer-paper"}
+    assert "| kl_coef |" in table and "| replay_buffer_kwargs |" in table
+    assert "| 0.0 |" in rows["sac/fer"] and "d_kl_mid=None" in rows["sac/fer"]
+    assert "| 1.0 |" in rows["sac/fer-paper"] and "d_kl_mid=1.0" in rows["sac/fer-paper"]
+    assert all(f"| {sb3_fer.__version__} |" in row for row in rows.values())
+    # An older run of the same name without recorded settings cannot be shown to be the same method.
+    assert main([*BENCH, "-n", "100", "-o", str(b), "--seeds", "2", "--shard", "1/2"]) == 0
+    old = b / "runs" / "Pendulum-v1__sac__fer__seed1.json"
+    old.write_text(json.dumps({k: v for k, v in json.loads(old.read_text()).items() if k != "settings"}))
+    capsys.readouterr()
+    assert main(["report", str(a), str(b), "-o", str(tmp_path / "r2"), "--n-resamples", "200"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "\n" not in err and "sac/fer on Pendulum-v1" in err and "does not (written before" in err
+    assert (
+        main(["report", str(a), str(b), "-o", str(tmp_path / "r2"), "--n-resamples", "200", "--allow-mixed-settings"])
+        == 0
+    )
+    merged = (tmp_path / "r2" / "summary.md").read_text().split("## Settings of each method")[1].split("## Learning")[0]
+    fer_row = next(line for line in merged.splitlines() if line.startswith("| Pendulum-v1 | sac/fer |"))
+    assert "Pendulum-v1__sac__fer__seed1.json" in fer_row  # the "merged despite" column names the run
+
+
 def test_tune_holds_params_fixed_and_resuming_never_repeats_a_trial(tmp_path, capsys):
     args = argparse.Namespace(hyperparams=["beta1:0.2", "learning_rate:1e-3"])
     assert fixed_keys(args) == {"beta1", "learning_rate"}

@@ -8,7 +8,7 @@ intervals and speed-ups as text, '—' where a value or interval is missing) and
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, SupportsFloat
 
@@ -21,6 +21,7 @@ from sb3_fer.benchmark.report import method_order
 
 if TYPE_CHECKING:
     from sb3_fer.benchmark.report import Report
+    from sb3_fer.benchmark.results import MethodSettings
 
 
 def _number(value: SupportsFloat | None, digits: int = 2) -> str:
@@ -52,8 +53,56 @@ def markdown_table(rows: Sequence[dict[str, object]]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def render_markdown(report: Report, figures: dict[str, Path]) -> str:
-    """The ``summary.md`` text: definitions, steps reached, curves, final, efficiency and aggregate tables."""
+# Shown for every method even when all of an env's methods agree on them: what a buffer name meant.
+_ALWAYS_SHOWN = ("hyperparameters.replay_buffer_kwargs",)
+_SETTINGS_LEGEND = (
+    "What each method's runs recorded (`runs/*.json`): its sb3_fer version, its buffer arguments and the "
+    "settings in which the env's methods differ; '—': not set in the run's hyperparameters (its version's "
+    "default). A buffer name can mean different methods in different versions (`fer` is the paper's method "
+    "before 0.2.0, the window alone since).\n"
+)
+
+
+def settings_tables(settings: Mapping[tuple[str, str, str], MethodSettings], baseline: str) -> str:
+    """One table per env: each method's sb3_fer version, buffer arguments and the settings its methods differ in.
+
+    ``settings`` comes from :func:`sb3_fer.benchmark.results.method_settings`. A buffer name's meaning can
+    change between versions (``fer`` is the paper's method before 0.2.0 and the window alone since), so
+    the table shows what each method ran; runs merged despite differing settings are named.
+    """
+    parts = []
+    for env in sorted({method[0] for method in settings}):
+        methods = {f"{algo}/{buffer}": settings[(e, algo, buffer)] for e, algo, buffer in settings if e == env}
+        recorded = [entry.values for entry in methods.values() if entry.values is not None]
+        keys = sorted(
+            key
+            for key in {key for values in recorded for key in values} - {"sb3_fer_version"}
+            if key in _ALWAYS_SHOWN or len({repr(values.get(key)) for values in recorded}) > 1
+        )
+        rows = []
+        for method in method_order(list(methods), baseline):
+            entry = methods[method]
+            values = entry.values or {}
+            version = values.get("sb3_fer_version", "—") if entry.values is not None else "not recorded (older run)"
+            row: dict[str, object] = {"env": env, "method": method, "sb3_fer": version}
+            row |= {key.removeprefix("hyperparameters."): values.get(key, "—") for key in keys}
+            if any(item.conflicts for item in methods.values()):
+                row["merged despite"] = "; ".join(entry.conflicts) or "—"
+            rows.append(row)
+        parts.append(markdown_table(rows))
+    return "\n".join(parts)
+
+
+def render_markdown(
+    report: Report,
+    figures: dict[str, Path],
+    settings: Mapping[tuple[str, str, str], MethodSettings] | None = None,
+) -> str:
+    """The ``summary.md`` text: definitions, steps reached, settings, curves, final, efficiency and aggregate tables.
+
+    ``settings`` (from :func:`sb3_fer.benchmark.results.method_settings`) adds the table of what each
+    method ran with; without it the section is left out.
+    """
     config = report.config
     ci = f"{config.confidence:.0%} CI"
     k, fraction = config.final_evals, config.threshold_fraction
@@ -137,6 +186,11 @@ def render_markdown(report: Report, figures: dict[str, Path]) -> str:
         "## Runs and steps reached\n",
         markdown_table(runs_rows),
         markdown_table(grid_rows),
+        *(
+            ["## Settings of each method\n", _SETTINGS_LEGEND, settings_tables(settings, config.baseline)]
+            if settings
+            else []
+        ),
         "## Learning curves\n",
         *[f"![{env}]({path.name})\n" for env, path in figures.items()],
         f"## Final return (mean of last {k} common-grid evals)\n",

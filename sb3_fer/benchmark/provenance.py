@@ -2,7 +2,7 @@
 
 A finished run of ``sb3-fer bench`` records ``settings`` (``RunSpec.settings()``: resolved hyperparameters,
 ``n_timesteps``, ``eval_freq``, ``eval_episodes``, sb3_fer version). ``check_finished_settings`` compares
-them with what a rerun asks for, and ``sb3_fer.benchmark.results.check_method_settings`` across the
+them with what a rerun asks for, and ``sb3_fer.benchmark.results.method_settings`` across the
 runs of one method that a report merges. Runs written before settings were recorded give what they
 have; keys only one side records are not compared.
 """
@@ -31,6 +31,11 @@ def flatten(settings: dict[str, object], prefix: str = "") -> dict[str, object]:
         else:
             flat[f"{prefix}{key}"] = value
     return flat
+
+
+def records_settings(summary: dict[str, object]) -> bool:
+    """Whether a run's JSON records its settings (every run written since ``sb3-fer bench`` does)."""
+    return isinstance(summary.get("settings"), dict)
 
 
 def recorded_settings(summary: dict[str, object]) -> dict[str, object]:

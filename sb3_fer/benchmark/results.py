@@ -11,12 +11,13 @@ from __future__ import annotations
 
 import json
 from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from sb3_fer.benchmark.provenance import recorded_settings, settings_differences
+from sb3_fer.benchmark.provenance import recorded_settings, records_settings, settings_differences
 from sb3_fer.benchmark.runner import RESULT_COLUMNS
 
 RUN_KEY = ["env", "algo", "buffer", "seed"]
@@ -129,33 +130,62 @@ def load_results(directories: Sequence[str | Path], finished_only: bool = False)
     return results.reset_index(drop=True), notes
 
 
-def check_method_settings(directories: Sequence[str | Path], buffers: Sequence[str] | None = None) -> None:
-    """Refuse to merge runs of one (env, algo, buffer) that were made with different settings.
+@dataclass(frozen=True)
+class MethodSettings:
+    """What one method's runs were made with: the first run's flattened settings, and how the others differ.
 
-    Compares the settings recorded in every ``DIR/runs/*.json`` (see ``sb3_fer.benchmark.runner``) run by
-    run against the first run of the same method; keys only one of two runs records are not compared.
+    ``values`` is None when the runs were written before ``sb3-fer bench`` recorded settings;
+    ``conflicts`` is empty unless runs that differ were merged anyway (``--allow-mixed-settings``).
+    """
+
+    values: dict[str, object] | None
+    conflicts: tuple[str, ...] = ()
+
+
+def method_settings(
+    directories: Sequence[str | Path], buffers: Sequence[str] | None = None, check: bool = True
+) -> dict[tuple[str, str, str], MethodSettings]:
+    """The settings each method (env, algo, buffer) was run with; refuses to merge runs that differ.
+
+    Reads every ``DIR/runs/*.json`` (see ``sb3_fer.benchmark.runner``) and compares each run's recorded
+    settings with the first run of the same method; keys only one of two runs records are not compared.
 
     Raises
     ------
     ResultsError
-        Naming the method, both runs and the first differences.
+        With ``check``: runs of one method differ in a setting, or some record their settings and others
+        do not (so they cannot be shown to be the same method: ``fer`` meant the paper's method before
+        0.2.0 and the window alone since). The message names the method, both runs and the differences.
     """
-    first_run: dict[tuple[str, str, str], tuple[str, dict[str, object]]] = {}
+    first_run: dict[tuple[str, str, str], tuple[str, dict[str, object], bool]] = {}
+    conflicts: dict[tuple[str, str, str], list[str]] = {}
     for directory in map(Path, directories):
         for path in sorted((directory / "runs").glob("*.json")):
             summary = json.loads(path.read_text())
             method = (str(summary.get("env")), str(summary.get("algo")), str(summary.get("buffer")))
             if buffers is not None and method[2] not in buffers:
                 continue
-            settings = recorded_settings(summary)
+            settings, recorded = recorded_settings(summary), records_settings(summary)
             if method not in first_run:
-                first_run[method] = (str(path), settings)
+                first_run[method] = (str(path), settings, recorded)
                 continue
-            reference, reference_settings = first_run[method]
+            reference, reference_settings, reference_recorded = first_run[method]
             differences = settings_differences(reference_settings, settings)
-            if differences:
+            problem = "were made with different settings"
+            if recorded != reference_recorded:
+                with_settings, without = (path, reference) if recorded else (reference, path)
+                differences = [f"{with_settings} records its settings, {without} does not (written before they were)"]
+                problem = "cannot be shown to share their settings"
+            if not differences:
+                continue
+            if check:
                 raise ResultsError(
-                    f"runs of {'/'.join(method[1:])} on {method[0]} were made with different settings: {path} vs "
-                    f"{reference}: {'; '.join(differences[:3])}. Report them separately, or pass "
-                    "--allow-mixed-settings to merge them anyway"
+                    f"runs of {'/'.join(method[1:])} on {method[0]} {problem}: {path} vs {reference}: "
+                    f"{'; '.join(differences[:3])}. Report them separately, or pass --allow-mixed-settings to "
+                    "merge them anyway"
                 )
+            conflicts.setdefault(method, []).extend(differences)
+    return {
+        method: MethodSettings(settings if recorded else None, tuple(conflicts.get(method, ())))
+        for method, (_, settings, recorded) in first_run.items()
+    }

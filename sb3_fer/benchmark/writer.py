@@ -16,7 +16,7 @@ from sb3_fer.benchmark.diagnostics_plots import load_diagnostics, plot_diagnosti
 from sb3_fer.benchmark.markdown import render_markdown
 from sb3_fer.benchmark.plots import plot_learning_curves
 from sb3_fer.benchmark.report import Report, ReportConfig, build_report, method_order
-from sb3_fer.benchmark.results import ResultsError, check_method_settings, load_results
+from sb3_fer.benchmark.results import ResultsError, load_results, method_settings
 
 
 def write_report(
@@ -56,8 +56,7 @@ def write_report(
             raise ResultsError(f"no runs of buffer {missing[0]!r} in {', '.join(map(str, directories))}")
         results = results[results["buffer"].isin(buffers)].reset_index(drop=True)
         notes.append(f"kept the buffers {', '.join(buffers)}")
-    if not allow_mixed_settings:
-        check_method_settings(directories, buffers)
+    settings = method_settings(directories, buffers, check=not allow_mixed_settings)
     report = build_report(results, config, notes)
     out_dir = Path(out_dir)
     if out_dir.exists() and not out_dir.is_dir():
@@ -68,7 +67,7 @@ def write_report(
     report.final.to_csv(out_dir / "final_returns.csv", index=False)
     report.efficiency.to_csv(out_dir / "sample_efficiency.csv", index=False)
     report.aggregate.to_csv(out_dir / "aggregate.csv", index=False)
-    markdown = render_markdown(report, figures)
+    markdown = render_markdown(report, figures, settings)
     diagnostics = load_diagnostics(directories)
     methods = method_order(report.results["method"], report.config.baseline)
     diagnostic_figures = plot_diagnostics(report.results, diagnostics, methods, out_dir)
