@@ -79,14 +79,15 @@ def settings_tables(settings: Mapping[tuple[str, str, str], MethodSettings], bas
             for key in {key for values in recorded for key in values} - {"sb3_fer_version"}
             if key in _ALWAYS_SHOWN or len({repr(values.get(key)) for values in recorded}) > 1
         )
+        merged = any(entry.conflicts for entry in methods.values())
         rows = []
         for method in method_order(list(methods), baseline):
             entry = methods[method]
             values = entry.values or {}
-            version = values.get("sb3_fer_version", "—") if entry.values is not None else "not recorded (older run)"
+            version = "not recorded (older run)" if entry.values is None else values.get("sb3_fer_version", "—")
             row: dict[str, object] = {"env": env, "method": method, "sb3_fer": version}
             row |= {key.removeprefix("hyperparameters."): values.get(key, "—") for key in keys}
-            if any(item.conflicts for item in methods.values()):
+            if merged:
                 row["merged despite"] = "; ".join(entry.conflicts) or "—"
             rows.append(row)
         parts.append(markdown_table(rows))

@@ -170,9 +170,10 @@ def method_settings(
                 first_run[method] = (str(path), settings, recorded)
                 continue
             reference, reference_settings, reference_recorded = first_run[method]
-            differences = settings_differences(reference_settings, settings)
-            problem = "were made with different settings"
-            if recorded != reference_recorded:
+            if recorded == reference_recorded:
+                differences = settings_differences(reference_settings, settings)
+                problem = "were made with different settings"
+            else:
                 with_settings, without = (path, reference) if recorded else (reference, path)
                 differences = [f"{with_settings} records its settings, {without} does not (written before they were)"]
                 problem = "cannot be shown to share their settings"
