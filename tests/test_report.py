@@ -301,6 +301,26 @@ def test_collapse_counts_runs_that_end_below_their_own_best():
     assert fer.per_seed == ", ".join(f"{value:.1f}" for value in expected)
 
 
+def test_a_run_never_above_its_first_evaluation_is_no_gain_not_collapsed(tmp_path):
+    """Ant-like: the untrained policy scores 980; seeds 0, 1 drop to 200 and climb to 600 (never above 980):
+    no gain, not collapsed. Seed 2 climbs to 1500 and falls back to a final 1100 (keeps 23% of its gain 520):
+    collapsed."""
+    rows = []
+    for seed in range(3):
+        for t in STEPS:
+            if seed < 2:
+                value = 980.0 if t == 0 else 200.0 + 400.0 * t / STEPS[-1]
+            else:
+                value = 980.0 + 520.0 * min(t / 5000, 1) if t <= 5000 else 1500.0 - 500.0 * (t - 5000) / 5000
+            rows.append(("EnvE-v0", "sac", "uniform", seed, t, value, t / 100))
+    results = pd.DataFrame(rows, columns=COLUMNS)
+    final = build_report(results, ReportConfig(**FAST)).final
+    uniform = row(final, method="sac/uniform")
+    assert (uniform.collapsed, uniform.no_gain) == (1, 2)
+    write_report([write(tmp_path / "bench", results)], tmp_path / "r", ReportConfig(**FAST))
+    assert "| 1/3 (2 no gain) |" in (tmp_path / "r" / "summary.md").read_text()
+
+
 def test_report_keeps_only_the_buffers_asked_for(tmp_path, capsys):
     directory = write(tmp_path / "bench", synthetic())
     assert main(["report", str(directory), "-o", str(tmp_path / "r"), "--buffers", "fer", "--n-resamples", "200"]) == 0

@@ -42,6 +42,10 @@ def _speed_up_text(ratio: float, relation: str) -> str:
     return relation
 
 
+def _collapsed_text(collapsed: int, no_gain: int, n: int) -> str:
+    return f"{collapsed}/{n}" + (f" ({no_gain} no gain)" if no_gain else "")
+
+
 def markdown_table(rows: Sequence[dict[str, object]]) -> str:
     """A GitHub markdown table from dicts sharing their keys (the header)."""
     if not rows:
@@ -129,7 +133,7 @@ def render_markdown(
     ]
     final_rows = [
         {"env": r.env, "method": r.method, "n": r.n, "final return": _number(r.mean), ci: _interval(r.low, r.high)}
-        | {"per-seed finals": r.per_seed, "collapsed runs": f"{r.collapsed}/{r.n}"}
+        | {"per-seed finals": r.per_seed, "collapsed runs": _collapsed_text(r.collapsed, r.no_gain, r.n)}
         for r in report.final.itertuples()
     ]
     efficiency_rows = [
@@ -169,7 +173,8 @@ def render_markdown(
         "that env (table below). Curves show each method over the steps all its seeds reached.",
         f"- **Collapse**: a run collapses when its final return gives back more than "
         f"{1 - config.collapse_fraction:.0%} of its gain: final < best − (1 − {config.collapse_fraction:g}) × "
-        "(best − first), best = its own best evaluation, first = its evaluation before training.\n"
+        "(best − first), best = its own best evaluation, first = its evaluation before training. A run never "
+        "above its first evaluation gained nothing to give back: it is counted as 'no gain', not collapsed.\n"
         f"- **Final return** of a run: mean of its returns at the last {k} steps of the common grid "
         f"(its last {k} evaluations when the env's runs all finished); the table gives the mean over seeds.",
         "- **AUC**: trapezoid area under a run's return curve over the common grid divided by the grid's step span, "

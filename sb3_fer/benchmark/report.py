@@ -12,7 +12,9 @@ A *run* is ``(env, algo, buffer, seed)``; a *method* is ``algo/buffer``. Definit
 * **Collapse**: a run collapses when its final return has given back more than ``1 - f`` of what it gained
   (``f = collapse_fraction``, 0.8): final ``< best - (1 - f) * (best - first)``, with ``best`` its own best
   and ``first`` its first evaluation on the grid (before training). With a first return of 0 this is
-  "below 0.8x its best"; measuring against the gain keeps it meaningful for negative returns.
+  "below 0.8x its best"; measuring against the gain keeps it meaningful for negative returns. A run whose
+  best is its first evaluation gained nothing (Ant-v5's untrained policy, standing still, scores ~980): it
+  is counted as *no gain*, not as collapsed.
 * **AUC** of a run: trapezoid area under its returns over the common grid divided by the grid's step span
   (last - first step), so it reads as a mean return over training.
 * **Threshold** of an env: ``--threshold`` when given, else ``best - (1 - 0.8) * |best|`` where ``best`` is the
@@ -219,12 +221,14 @@ def build_report(results: pd.DataFrame, config: ReportConfig | None = None, note
             method_runs = env_runs[env_runs["method"] == method].sort_values("seed")
             best_evals, first_evals = method_runs["best"].to_numpy(), method_runs["first"].to_numpy()
             floors = best_evals - (1.0 - config.collapse_fraction) * (best_evals - first_evals)
-            collapsed = int((method_runs["final"].to_numpy() < floors).sum())
+            # A run that never beat its pre-training evaluation gained nothing it could give back.
+            gained = best_evals > first_evals
+            collapsed = int((gained & (method_runs["final"].to_numpy() < floors)).sum())
             final_rows.append(
                 {"env": env, "method": method, "n": finals[method].size}
                 | {"mean": estimate.value, "low": estimate.low, "high": estimate.high}
                 | {"per_seed": ", ".join(f"{value:.1f}" for value in method_runs["final"])}
-                | {"collapsed": collapsed}
+                | {"collapsed": collapsed, "no_gain": int((~gained).sum())}
             )
             curve = wide[method_rows == method].to_numpy().mean(axis=0)
             reached[method] = eff.first_step_reaching(grid, curve, threshold)
