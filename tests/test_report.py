@@ -314,9 +314,14 @@ def test_a_run_never_above_its_first_evaluation_is_no_gain_not_collapsed(tmp_pat
                 value = 980.0 + 520.0 * min(t / 5000, 1) if t <= 5000 else 1500.0 - 500.0 * (t - 5000) / 5000
             rows.append(("EnvE-v0", "sac", "uniform", seed, t, value, t / 100))
     results = pd.DataFrame(rows, columns=COLUMNS)
-    final = build_report(results, ReportConfig(**FAST)).final
-    uniform = row(final, method="sac/uniform")
+    report = build_report(results, ReportConfig(**FAST))
+    uniform = row(report.final, method="sac/uniform")
     assert (uniform.collapsed, uniform.no_gain) == (1, 2)
+    # Threshold 0.8 x mean final 740 = 592: the step-0 mean (980) is past it, which says nothing of learning;
+    # after step 0 the seed mean is (2 (200 + 0.04 t) + 980 + 0.104 t) / 3: 582.7 at 2000, 644 at 3000.
+    efficiency = row(report.efficiency, method="sac/uniform")
+    assert efficiency.threshold == pytest.approx(592.0) and efficiency.steps_to_threshold == 3000
+    assert any("untrained policy (step 0) already scores 980.00" in note for note in report.notes)
     write_report([write(tmp_path / "bench", results)], tmp_path / "r", ReportConfig(**FAST))
     assert "| 1/3 (2 no gain) |" in (tmp_path / "r" / "summary.md").read_text()
 

@@ -181,7 +181,8 @@ def render_markdown(
         "i.e. a mean return over training; mean over seeds.",
         f"- **Threshold** per env: given with --threshold, else best − (1 − {fraction:g})·|best|, best = highest "
         f"seed-mean final return of the env's methods ({fraction:g} × best for positive returns). **Steps to "
-        "threshold**: first common-grid step where the seed-mean curve is ≥ the threshold. **Speed-up**: "
+        "threshold**: first common-grid step after step 0 (the untrained policy) where the seed-mean curve is ≥ "
+        "the threshold. **Speed-up**: "
         f"steps(algo/{config.baseline}) / steps(method); '>x' or '<x' is a bound when only one of them reached it.",
         "- **Normalised score**: (final − low) / (high − low) per env, low/high = min/max of per-run final returns "
         "over all methods of the env unless given with --normalize.",

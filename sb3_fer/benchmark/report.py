@@ -19,7 +19,8 @@ A *run* is ``(env, algo, buffer, seed)``; a *method* is ``algo/buffer``. Definit
   (last - first step), so it reads as a mean return over training.
 * **Threshold** of an env: ``--threshold`` when given, else ``best - (1 - 0.8) * |best|`` where ``best`` is the
   highest seed-mean final return among the env's methods (80% of it for a positive return).
-  **Steps to threshold**: first common-grid step at which the method's seed-mean curve is ``>=`` the threshold.
+  **Steps to threshold**: first common-grid step after step 0 at which the method's seed-mean curve is ``>=``
+  the threshold (the step-0 evaluation is the untrained policy: reaching it there says nothing of learning).
   **Speed-up**: ``steps(algo/uniform) / steps(method)``; a bound (``>`` or ``<``) when only one reached it.
 * **Normalised score** of a run: ``(final - low) / (high - low)`` with ``low, high`` the min and max of the
   per-run final returns of all methods of the env, or ``--normalize ENV=LOW:HIGH``.
@@ -215,6 +216,7 @@ def build_report(results: pd.DataFrame, config: ReportConfig | None = None, note
         best = max(final_means.values())
         threshold = config.thresholds.get(env, eff.default_threshold(best, config.threshold_fraction))
         reached: dict[str, int | None] = {}
+        trained = grid > 0
         method_rows = wide.index.get_level_values("algo") + "/" + wide.index.get_level_values("buffer")
         for method in (m for m in methods if m in final_means):
             estimate = st.mean_estimate(finals[method], **boot)
@@ -231,7 +233,12 @@ def build_report(results: pd.DataFrame, config: ReportConfig | None = None, note
                 | {"collapsed": collapsed, "no_gain": int((~gained).sum())}
             )
             curve = wide[method_rows == method].to_numpy().mean(axis=0)
-            reached[method] = eff.first_step_reaching(grid, curve, threshold)
+            reached[method] = eff.first_step_reaching(grid[trained], curve[trained], threshold)
+            if not trained[0] and curve[0] >= threshold:
+                notes.append(
+                    f"{env}: {method}'s untrained policy (step 0) already scores {curve[0]:.2f} >= the threshold "
+                    f"{threshold:.2f}; its steps to threshold count from the first evaluation after step 0"
+                )
         for method in reached:
             aucs = env_runs.loc[env_runs["method"] == method, "auc"].to_numpy()
             estimate = st.mean_estimate(aucs, **boot) if len(grid) >= 2 else st.Estimate(math.nan, math.nan, math.nan)
