@@ -142,6 +142,9 @@ def test_threshold_and_speed_up_definitions():
     assert eff.default_threshold(-200.0) == pytest.approx(-240.0)  # below the best, so reachable
     assert eff.first_step_reaching(np.array([0, 10, 20]), np.array([1.0, 5.0, 9.0]), 5.0) == 10
     assert eff.first_step_reaching(np.array([0, 10]), np.array([1.0, 2.0]), 5.0) is None
+    # Starting above the threshold (the untrained policy) does not count: from the first value below it.
+    assert eff.first_step_reaching(np.array([0, 10, 20, 30]), np.array([9.0, 6.0, 1.0, 5.0]), 5.0) == 30
+    assert eff.first_step_reaching(np.array([0, 10]), np.array([9.0, 6.0]), 5.0) is None
     assert str(eff.speed_up(8000, 4000, 10_000)) == "2.00"
     assert str(eff.speed_up(None, 4000, 10_000)) == ">2.50"
     assert str(eff.speed_up(5000, None, 10_000)) == "<0.50"
@@ -302,14 +305,14 @@ def test_collapse_counts_runs_that_end_below_their_own_best():
 
 
 def test_a_run_never_above_its_first_evaluation_is_no_gain_not_collapsed(tmp_path):
-    """Ant-like: the untrained policy scores 980; seeds 0, 1 drop to 200 and climb to 600 (never above 980):
-    no gain, not collapsed. Seed 2 climbs to 1500 and falls back to a final 1100 (keeps 23% of its gain 520):
-    collapsed."""
+    """Ant-like: the untrained policy scores 980; seeds 0, 1 score 983 once more before learning starts (1000),
+    then drop to 280 and climb to 600: a best 3 above the first, 0.4% of the range 703, is no gain, not a
+    collapse. Seed 2 climbs to 1500 and falls back to a final 1100 (keeps 23% of its gain 520): collapsed."""
     rows = []
     for seed in range(3):
         for t in STEPS:
             if seed < 2:
-                value = 980.0 if t == 0 else 200.0 + 400.0 * t / STEPS[-1]
+                value = {0: 980.0, 1000: 983.0}.get(t, 200.0 + 400.0 * t / STEPS[-1])
             else:
                 value = 980.0 + 520.0 * min(t / 5000, 1) if t <= 5000 else 1500.0 - 500.0 * (t - 5000) / 5000
             rows.append(("EnvE-v0", "sac", "uniform", seed, t, value, t / 100))
@@ -317,11 +320,12 @@ def test_a_run_never_above_its_first_evaluation_is_no_gain_not_collapsed(tmp_pat
     report = build_report(results, ReportConfig(**FAST))
     uniform = row(report.final, method="sac/uniform")
     assert (uniform.collapsed, uniform.no_gain) == (1, 2)
-    # Threshold 0.8 x mean final 740 = 592: the step-0 mean (980) is past it, which says nothing of learning;
-    # after step 0 the seed mean is (2 (200 + 0.04 t) + 980 + 0.104 t) / 3: 582.7 at 2000, 644 at 3000.
+    # Threshold 0.8 x mean final 740 = 592. The seed mean starts above it (980 at 0, 1016.3 at 1000, seeds 0 and
+    # 1 still untrained), which says nothing of learning; then (2 (200 + 0.04 t) + 980 + 0.104 t) / 3 is
+    # 582.7 at 2000, the first value below, and 644 at 3000.
     efficiency = row(report.efficiency, method="sac/uniform")
     assert efficiency.threshold == pytest.approx(592.0) and efficiency.steps_to_threshold == 3000
-    assert any("untrained policy (step 0) already scores 980.00" in note for note in report.notes)
+    assert any("sac/uniform's curve starts at 980.00, at or above the threshold 592.00" in n for n in report.notes)
     write_report([write(tmp_path / "bench", results)], tmp_path / "r", ReportConfig(**FAST))
     assert "| 1/3 (2 no gain) |" in (tmp_path / "r" / "summary.md").read_text()
 

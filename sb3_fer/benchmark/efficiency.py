@@ -36,8 +36,16 @@ def default_threshold(best_final: float, fraction: float = 0.8) -> float:
 
 
 def first_step_reaching(steps: np.ndarray, curve: np.ndarray, threshold: float) -> int | None:
-    """First step whose ``curve`` value is ``>= threshold``, or ``None`` when it never is."""
-    reached = np.flatnonzero(np.asarray(curve) >= threshold)
+    """First step whose ``curve`` value is ``>= threshold`` after the curve has been below it, or ``None``.
+
+    A curve that starts at or above the threshold is the untrained policy's score (Ant-v5 standing still),
+    which says nothing of learning: the count starts from the curve's first value below the threshold.
+    """
+    curve = np.asarray(curve)
+    below = np.flatnonzero(curve < threshold)
+    if not below.size:
+        return None
+    reached = below[0] + np.flatnonzero(curve[below[0] :] >= threshold)
     return int(np.asarray(steps)[reached[0]]) if reached.size else None
 
 

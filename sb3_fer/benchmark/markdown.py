@@ -17,7 +17,7 @@ import pandas as pd
 
 from sb3_fer.benchmark import efficiency as eff
 from sb3_fer.benchmark import statistics as st
-from sb3_fer.benchmark.report import method_order
+from sb3_fer.benchmark.report import NO_GAIN_TOLERANCE, method_order
 
 if TYPE_CHECKING:
     from sb3_fer.benchmark.report import Report
@@ -173,16 +173,17 @@ def render_markdown(
         "that env (table below). Curves show each method over the steps all its seeds reached.",
         f"- **Collapse**: a run collapses when its final return gives back more than "
         f"{1 - config.collapse_fraction:.0%} of its gain: final < best − (1 − {config.collapse_fraction:g}) × "
-        "(best − first), best = its own best evaluation, first = its evaluation before training. A run never "
-        "above its first evaluation gained nothing to give back: it is counted as 'no gain', not collapsed.\n"
+        "(best − first), best = its own best evaluation, first = its evaluation before training. A run whose best "
+        f"is within {NO_GAIN_TOLERANCE:.0%} of its return range (max − min) of its first evaluation gained nothing "
+        "to give back: it is counted as 'no gain', not collapsed.\n"
         f"- **Final return** of a run: mean of its returns at the last {k} steps of the common grid "
         f"(its last {k} evaluations when the env's runs all finished); the table gives the mean over seeds.",
         "- **AUC**: trapezoid area under a run's return curve over the common grid divided by the grid's step span, "
         "i.e. a mean return over training; mean over seeds.",
         f"- **Threshold** per env: given with --threshold, else best − (1 − {fraction:g})·|best|, best = highest "
         f"seed-mean final return of the env's methods ({fraction:g} × best for positive returns). **Steps to "
-        "threshold**: first common-grid step after step 0 (the untrained policy) where the seed-mean curve is ≥ "
-        "the threshold. **Speed-up**: "
+        "threshold**: first common-grid step where the seed-mean curve is ≥ the threshold, counted from its first "
+        "value below it (a curve that starts above it is the untrained policy's score). **Speed-up**: "
         f"steps(algo/{config.baseline}) / steps(method); '>x' or '<x' is a bound when only one of them reached it.",
         "- **Normalised score**: (final − low) / (high − low) per env, low/high = min/max of per-run final returns "
         "over all methods of the env unless given with --normalize.",

@@ -13,14 +13,16 @@ A *run* is ``(env, algo, buffer, seed)``; a *method* is ``algo/buffer``. Definit
   (``f = collapse_fraction``, 0.8): final ``< best - (1 - f) * (best - first)``, with ``best`` its own best
   and ``first`` its first evaluation on the grid (before training). With a first return of 0 this is
   "below 0.8x its best"; measuring against the gain keeps it meaningful for negative returns. A run whose
-  best is its first evaluation gained nothing (Ant-v5's untrained policy, standing still, scores ~980): it
-  is counted as *no gain*, not as collapsed.
+  best is no more than ``NO_GAIN_TOLERANCE`` (1%) of its return range (max - min over the grid) above its
+  first evaluation gained nothing it could give back (Ant-v5's untrained policy, standing still, scores
+  ~980, and its evaluations until learning starts differ by a few points): it is counted as *no gain*,
+  not as collapsed.
 * **AUC** of a run: trapezoid area under its returns over the common grid divided by the grid's step span
   (last - first step), so it reads as a mean return over training.
 * **Threshold** of an env: ``--threshold`` when given, else ``best - (1 - 0.8) * |best|`` where ``best`` is the
   highest seed-mean final return among the env's methods (80% of it for a positive return).
-  **Steps to threshold**: first common-grid step after step 0 at which the method's seed-mean curve is ``>=``
-  the threshold (the step-0 evaluation is the untrained policy: reaching it there says nothing of learning).
+  **Steps to threshold**: first common-grid step at which the method's seed-mean curve is ``>=`` the threshold,
+  counted from the curve's first value below it (a curve that starts above it is the untrained policy's score).
   **Speed-up**: ``steps(algo/uniform) / steps(method)``; a bound (``>`` or ``<``) when only one reached it.
 * **Normalised score** of a run: ``(final - low) / (high - low)`` with ``low, high`` the min and max of the
   per-run final returns of all methods of the env, or ``--normalize ENV=LOW:HIGH``.
@@ -42,6 +44,9 @@ import pandas as pd
 from sb3_fer.benchmark import efficiency as eff
 from sb3_fer.benchmark import statistics as st
 from sb3_fer.benchmark.results import ROW_KEY, RUN_KEY, ResultsError
+
+NO_GAIN_TOLERANCE = 0.01
+"""A run whose best evaluation is at most this share of its return range above its first gained nothing."""
 
 
 class _BootstrapKwargs(TypedDict):
@@ -186,6 +191,7 @@ def build_report(results: pd.DataFrame, config: ReportConfig | None = None, note
     runs["final"] = math.nan
     runs["best"] = math.nan
     runs["first"] = math.nan
+    runs["worst"] = math.nan
     runs["auc"] = math.nan
     runs = runs.set_index(RUN_KEY).sort_index()
     grid_rows, final_rows, efficiency_rows, common_steps = [], [], [], {}
@@ -206,6 +212,7 @@ def build_report(results: pd.DataFrame, config: ReportConfig | None = None, note
         runs.loc[wide.index, "final"] = wide.iloc[:, -config.final_evals :].mean(axis=1)
         runs.loc[wide.index, "best"] = wide.max(axis=1)
         runs.loc[wide.index, "first"] = wide.iloc[:, 0]
+        runs.loc[wide.index, "worst"] = wide.min(axis=1)
         if len(grid) >= 2:
             runs.loc[wide.index, "auc"] = eff.normalized_auc(grid, wide.to_numpy())
         else:
@@ -216,15 +223,14 @@ def build_report(results: pd.DataFrame, config: ReportConfig | None = None, note
         best = max(final_means.values())
         threshold = config.thresholds.get(env, eff.default_threshold(best, config.threshold_fraction))
         reached: dict[str, int | None] = {}
-        trained = grid > 0
         method_rows = wide.index.get_level_values("algo") + "/" + wide.index.get_level_values("buffer")
         for method in (m for m in methods if m in final_means):
             estimate = st.mean_estimate(finals[method], **boot)
             method_runs = env_runs[env_runs["method"] == method].sort_values("seed")
             best_evals, first_evals = method_runs["best"].to_numpy(), method_runs["first"].to_numpy()
             floors = best_evals - (1.0 - config.collapse_fraction) * (best_evals - first_evals)
-            # A run that never beat its pre-training evaluation gained nothing it could give back.
-            gained = best_evals > first_evals
+            spread = best_evals - method_runs["worst"].to_numpy()
+            gained = best_evals - first_evals > NO_GAIN_TOLERANCE * spread
             collapsed = int((gained & (method_runs["final"].to_numpy() < floors)).sum())
             final_rows.append(
                 {"env": env, "method": method, "n": finals[method].size}
@@ -233,11 +239,11 @@ def build_report(results: pd.DataFrame, config: ReportConfig | None = None, note
                 | {"collapsed": collapsed, "no_gain": int((~gained).sum())}
             )
             curve = wide[method_rows == method].to_numpy().mean(axis=0)
-            reached[method] = eff.first_step_reaching(grid[trained], curve[trained], threshold)
-            if not trained[0] and curve[0] >= threshold:
+            reached[method] = eff.first_step_reaching(grid, curve, threshold)
+            if curve[0] >= threshold:
                 notes.append(
-                    f"{env}: {method}'s untrained policy (step 0) already scores {curve[0]:.2f} >= the threshold "
-                    f"{threshold:.2f}; its steps to threshold count from the first evaluation after step 0"
+                    f"{env}: {method}'s curve starts at {curve[0]:.2f}, at or above the threshold {threshold:.2f} "
+                    "before training; its steps to threshold count from its first evaluation below the threshold"
                 )
         for method in reached:
             aucs = env_runs.loc[env_runs["method"] == method, "auc"].to_numpy()
