@@ -137,6 +137,22 @@ def test_bootstrap_intervals_agree_with_numpy_resampling():
     assert single.value == 3.0 and math.isnan(single.low) and math.isnan(single.high)
 
 
+def test_collapse_flags_follow_the_written_rule():
+    """Each run's flags against final < best - 0.2 (best - first) and best - first <= 1% of (best - worst)."""
+    # first 0, best 100: the floor is 80. Runs end at 79.9 (collapsed), 80 (kept), 30 (collapsed).
+    # Ant-like: first 980, best 980.5, worst 0: no gain however far it falls, never collapsed.
+    # Pendulum-like: first -1300, best -100: the floor is -340, so -400 collapsed.
+    final = np.array([79.9, 80.0, 30.0, 300.0, -400.0])
+    best = np.array([100.0, 100.0, 100.0, 980.5, -100.0])
+    first = np.array([0.0, 0.0, 0.0, 980.0, -1300.0])
+    worst = np.array([0.0, 0.0, 0.0, 0.0, -1300.0])
+    collapsed, no_gain = eff.collapse_flags(final, best, first, worst)
+    assert collapsed.tolist() == [True, False, True, False, True]
+    assert no_gain.tolist() == [False, False, False, True, False]
+    # f = 0.5 moves the first floor to 50: 79.9 is kept, 30 is not.
+    assert eff.collapse_flags(final, best, first, worst, fraction=0.5)[0].tolist() == [False, False, True, False, False]
+
+
 def test_threshold_and_speed_up_definitions():
     assert eff.default_threshold(200.0) == pytest.approx(160.0)
     assert eff.default_threshold(-200.0) == pytest.approx(-240.0)  # below the best, so reachable

@@ -1,4 +1,4 @@
-"""Sample-efficiency measures of the benchmark report: area under the curve, steps to a threshold, speed-up."""
+"""Per-run measures of the benchmark report: area under the curve, collapse, steps to a threshold, speed-up."""
 
 from __future__ import annotations
 
@@ -28,6 +28,35 @@ def normalized_auc(steps: np.ndarray, returns: np.ndarray) -> np.ndarray:
     if steps.size < 2 or np.any(np.diff(steps) <= 0):
         raise ValueError(f"normalized_auc needs at least two increasing steps, got {steps.tolist()}")
     return integrate.trapezoid(np.asarray(returns, dtype=float), steps, axis=-1) / (steps[-1] - steps[0])
+
+
+NO_GAIN_TOLERANCE = 0.01
+"""A run whose best evaluation is at most this share of its return range above its first gained nothing."""
+
+
+def collapse_flags(
+    final: np.ndarray, best: np.ndarray, first: np.ndarray, worst: np.ndarray, fraction: float = 0.8
+) -> tuple[np.ndarray, np.ndarray]:
+    """Which runs collapsed (final ``< best - (1 - fraction) * (best - first)``) and which gained nothing.
+
+    Parameters
+    ----------
+    final, best, first, worst : np.ndarray
+        Per-run final return, best, first (before training) and worst evaluation, shape ``(n_runs,)``.
+    fraction : float
+        Share of its gain a run must keep.
+
+    Returns
+    -------
+    collapsed, no_gain : np.ndarray
+        Boolean masks, shape ``(n_runs,)``, never both true for a run. A run is *no gain* when its best is at
+        most ``NO_GAIN_TOLERANCE`` of its return range (``best - worst``) above its first evaluation: it has
+        nothing to give back, however far it falls.
+    """
+    final, best, first, worst = (np.asarray(a, dtype=float) for a in (final, best, first, worst))
+    no_gain = best - first <= NO_GAIN_TOLERANCE * (best - worst)
+    collapsed = ~no_gain & (final < best - (1.0 - fraction) * (best - first))
+    return collapsed, no_gain
 
 
 def default_threshold(best_final: float, fraction: float = 0.8) -> float:

@@ -17,7 +17,8 @@ import pandas as pd
 
 from sb3_fer.benchmark import efficiency as eff
 from sb3_fer.benchmark import statistics as st
-from sb3_fer.benchmark.report import NO_GAIN_TOLERANCE, method_order
+from sb3_fer.benchmark.efficiency import NO_GAIN_TOLERANCE
+from sb3_fer.benchmark.report import method_order
 
 if TYPE_CHECKING:
     from sb3_fer.benchmark.report import Report

@@ -13,7 +13,7 @@ A *run* is ``(env, algo, buffer, seed)``; a *method* is ``algo/buffer``. Definit
   (``f = collapse_fraction``, 0.8): final ``< best - (1 - f) * (best - first)``, with ``best`` its own best
   and ``first`` its first evaluation on the grid (before training). With a first return of 0 this is
   "below 0.8x its best"; measuring against the gain keeps it meaningful for negative returns. A run whose
-  best is no more than ``NO_GAIN_TOLERANCE`` (1%) of its return range (max - min over the grid) above its
+  best is no more than ``efficiency.NO_GAIN_TOLERANCE`` (1%) of its return range (max - min over the grid) above its
   first evaluation gained nothing it could give back (Ant-v5's untrained policy, standing still, scores
   ~980, and its evaluations until learning starts differ by a few points): it is counted as *no gain*,
   not as collapsed.
@@ -28,7 +28,8 @@ A *run* is ``(env, algo, buffer, seed)``; a *method* is ``algo/buffer``. Definit
   per-run final returns of all methods of the env, or ``--normalize ENV=LOW:HIGH``.
 * **Aggregates**, per algo over the envs that have all its methods: IQM of normalised scores and probability of
   improvement over the same algo's uniform baseline, with stratified percentile bootstrap 95% intervals
-  (see :mod:`sb3_fer.benchmark.statistics`). All intervals are percentile bootstraps over seeds.
+  (see :mod:`sb3_fer.benchmark.aggregate` and :mod:`sb3_fer.benchmark.statistics`). All intervals are
+  percentile bootstraps over seeds.
 """
 
 from __future__ import annotations
@@ -36,25 +37,14 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import TypedDict
 
 import numpy as np
 import pandas as pd
 
 from sb3_fer.benchmark import efficiency as eff
 from sb3_fer.benchmark import statistics as st
+from sb3_fer.benchmark.aggregate import aggregate_scores
 from sb3_fer.benchmark.results import ROW_KEY, RUN_KEY, ResultsError
-
-NO_GAIN_TOLERANCE = 0.01
-"""A run whose best evaluation is at most this share of its return range above its first gained nothing."""
-
-
-class _BootstrapKwargs(TypedDict):
-    """Keyword arguments the estimates of :mod:`sb3_fer.benchmark.statistics` share."""
-
-    n_resamples: int
-    confidence: float
-    seed: int
 
 
 @dataclass
@@ -181,7 +171,7 @@ def build_report(results: pd.DataFrame, config: ReportConfig | None = None, note
         if unknown:
             raise ResultsError(f"{option} given for unknown env {unknown[0]!r} (envs: {', '.join(envs)})")
     methods = method_order(results["method"], config.baseline)
-    boot: _BootstrapKwargs = {"n_resamples": config.n_resamples, "confidence": config.confidence, "seed": config.seed}
+    boot: st.BootstrapKwargs = {"n_resamples": config.n_resamples, "confidence": config.confidence, "seed": config.seed}
 
     runs = (
         results.groupby([*RUN_KEY, "method"], sort=False)
@@ -227,16 +217,18 @@ def build_report(results: pd.DataFrame, config: ReportConfig | None = None, note
         for method in (m for m in methods if m in final_means):
             estimate = st.mean_estimate(finals[method], **boot)
             method_runs = env_runs[env_runs["method"] == method].sort_values("seed")
-            best_evals, first_evals = method_runs["best"].to_numpy(), method_runs["first"].to_numpy()
-            floors = best_evals - (1.0 - config.collapse_fraction) * (best_evals - first_evals)
-            spread = best_evals - method_runs["worst"].to_numpy()
-            gained = best_evals - first_evals > NO_GAIN_TOLERANCE * spread
-            collapsed = int((gained & (method_runs["final"].to_numpy() < floors)).sum())
+            collapsed, no_gain = eff.collapse_flags(
+                method_runs["final"].to_numpy(),
+                method_runs["best"].to_numpy(),
+                method_runs["first"].to_numpy(),
+                method_runs["worst"].to_numpy(),
+                fraction=config.collapse_fraction,
+            )
             final_rows.append(
                 {"env": env, "method": method, "n": finals[method].size}
                 | {"mean": estimate.value, "low": estimate.low, "high": estimate.high}
                 | {"per_seed": ", ".join(f"{value:.1f}" for value in method_runs["final"])}
-                | {"collapsed": collapsed, "no_gain": int((~gained).sum())}
+                | {"collapsed": int(collapsed.sum()), "no_gain": int(no_gain.sum())}
             )
             curve = wide[method_rows == method].to_numpy().mean(axis=0)
             reached[method] = eff.first_step_reaching(grid, curve, threshold)
@@ -263,7 +255,9 @@ def build_report(results: pd.DataFrame, config: ReportConfig | None = None, note
                 | {"steps_to_threshold": reached[method], "speed_up": ratio, "speed_up_relation": relation}
             )
     runs = runs.reset_index()
-    normalization, aggregate, aggregate_envs = _aggregate(runs, envs, methods, common_steps, config, notes)
+    normalization, aggregate, aggregate_envs = aggregate_scores(
+        runs, envs, methods, common_steps, config.normalize, config.baseline, boot, notes
+    )
     return Report(
         config=config,
         results=results,
@@ -279,66 +273,3 @@ def build_report(results: pd.DataFrame, config: ReportConfig | None = None, note
         notes=notes,
         common_steps=common_steps,
     )
-
-
-def _aggregate(
-    runs: pd.DataFrame,
-    envs: list[str],
-    methods: list[str],
-    common_steps: dict[str, np.ndarray],
-    config: ReportConfig,
-    notes: list[str],
-) -> tuple[pd.DataFrame, pd.DataFrame, dict[str, list[str]]]:
-    """Normalise final returns per env (adds ``score`` to ``runs``) and compute IQM and probability of improvement."""
-    runs["score"] = math.nan
-    norm_rows, usable = [], []
-    for env in envs:
-        finals = runs.loc[runs["env"] == env, "final"]
-        if len(common_steps[env]) == 0:
-            continue
-        low, high = config.normalize.get(env, (float(finals.min()), float(finals.max())))
-        source = "given" if env in config.normalize else "min/max of run finals"
-        norm_rows.append({"env": env, "low": low, "high": high, "source": source})
-        if not high > low:
-            notes.append(f"{env}: every run has the same final return, so it has no normalised score")
-            continue
-        runs.loc[finals.index, "score"] = (finals - low) / (high - low)
-        usable.append(env)
-    rows, aggregate_envs = [], {}
-    boot: _BootstrapKwargs = {"n_resamples": config.n_resamples, "confidence": config.confidence, "seed": config.seed}
-    for algo in sorted({method.split("/", 1)[0] for method in methods}):
-        # Methods of one algo are compared on the envs that have all of them (usable scores, every buffer).
-        algo_methods = [m for m in methods if m.split("/", 1)[0] == algo]
-        present = {env: set(runs.loc[runs["env"] == env, "method"]) & set(algo_methods) for env in usable}
-        wanted = set().union(*present.values()) if present else set()
-        if not wanted:
-            continue
-        algo_envs = [env for env in usable if present[env] == wanted]
-        for env in usable:
-            if present[env] and env not in algo_envs:
-                notes.append(
-                    f"{env}: left out of the {algo} aggregates, it lacks {', '.join(sorted(wanted - present[env]))}"
-                )
-        if not algo_envs:
-            notes.append(f"{algo}: no env has all of {', '.join(sorted(wanted))}, so they have no aggregates")
-            continue
-        aggregate_envs[algo] = algo_envs
-
-        def scores(method: str, envs: list[str] = algo_envs) -> list[np.ndarray]:
-            mask = runs["method"] == method
-            return [runs.loc[mask & (runs["env"] == env), "score"].to_numpy() for env in envs]
-
-        for method in (m for m in algo_methods if m in wanted):
-            iqm = st.iqm_estimate(scores(method), **boot)
-            baseline = f"{algo}/{config.baseline}"
-            poi = st.Estimate(math.nan, math.nan, math.nan)
-            if method != baseline and baseline in wanted:
-                poi = st.improvement_estimate(scores(method), scores(baseline), **boot)
-            if math.isnan(iqm.low):
-                notes.append(f"{method}: an aggregated env has a single seed, so IQM/P(improvement) get no interval")
-            rows.append(
-                {"method": method, "n_envs": len(algo_envs), "n_runs": sum(s.size for s in scores(method))}
-                | {"iqm": iqm.value, "iqm_low": iqm.low, "iqm_high": iqm.high, "baseline": baseline}
-                | {"poi": poi.value, "poi_low": poi.low, "poi_high": poi.high}
-            )
-    return pd.DataFrame(norm_rows), pd.DataFrame(rows), aggregate_envs

@@ -16,7 +16,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from importlib import metadata
 from types import ModuleType
-from typing import Any
+from typing import Any, TypedDict
 
 import numpy as np
 from scipy import stats
@@ -25,6 +25,14 @@ IQM_TRIM = 0.25
 BOOTSTRAP_METHOD = "percentile"
 # Bound on resampled elements held at once by scipy.stats.bootstrap (memory only, not the result).
 _BATCH_ELEMENTS = 4_000_000
+
+
+class BootstrapKwargs(TypedDict):
+    """Keyword arguments the interval estimates of this module share."""
+
+    n_resamples: int
+    confidence: float
+    seed: int
 
 
 def _load_rliable_metrics() -> ModuleType | None:
