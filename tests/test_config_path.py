@@ -94,6 +94,8 @@ def test_report_shows_what_each_method_ran_and_refuses_runs_that_record_no_setti
     assert "| 0.0 |" in rows["sac/fer"] and "d_kl_mid=None" in rows["sac/fer"]
     assert "| 1.0 |" in rows["sac/fer-paper"] and "d_kl_mid=1.0" in rows["sac/fer-paper"]
     assert all(f"| {sb3_fer.__version__} |" in row for row in rows.values())
+    # The -params overrides are shown, so a run that left its name's settings says so.
+    assert "| params |" in table and all(" ".join(PARAMS) in row for row in rows.values())
     # An older run of the same name without recorded settings cannot be shown to be the same method.
     assert main([*BENCH, "-n", "100", "-o", str(b), "--seeds", "2", "--shard", "1/2"]) == 0
     old = b / "runs" / "Pendulum-v1__sac__fer__seed1.json"

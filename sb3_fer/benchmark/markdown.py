@@ -58,11 +58,13 @@ def markdown_table(rows: Sequence[dict[str, object]]) -> str:
     return "\n".join(lines) + "\n"
 
 
-# Shown for every method even when all of an env's methods agree on them: what a buffer name meant.
-_ALWAYS_SHOWN = ("hyperparameters.replay_buffer_kwargs",)
+# Shown for every method even when all of an env's methods agree on them: what a buffer name meant, and
+# the command-line overrides that make a method differ from its name (shown when any run had some).
+_ALWAYS_SHOWN = ("hyperparameters.replay_buffer_kwargs", "params")
 _SETTINGS_LEGEND = (
-    "What each method's runs recorded (`runs/*.json`): its sb3_fer version, its buffer arguments and the "
-    "settings in which the env's methods differ; '—': not set in the run's hyperparameters (its version's "
+    "What each method's runs recorded (`runs/*.json`): its sb3_fer version, its buffer arguments, its `-params` "
+    "overrides (`params`, when any run had some) and the settings in which the env's methods differ; '—': not "
+    "set (for hyperparameters: its version's "
     "default). A buffer name can mean different methods in different versions (`fer` is the paper's method "
     "before 0.2.0, the window alone since).\n"
 )

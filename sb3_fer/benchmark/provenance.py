@@ -40,11 +40,18 @@ def records_settings(summary: dict[str, object]) -> bool:
 
 def recorded_settings(summary: dict[str, object]) -> dict[str, object]:
     """The settings a run's JSON records, flattened. Runs written before settings were recorded give
-    what they have (``n_timesteps``, ``eval_freq``, ``eval_episodes``)."""
+    what they have (``n_timesteps``, ``eval_freq``, ``eval_episodes``). A run given ``-params`` overrides
+    also gives them as ``params`` (one string), so that a report can say which runs left the package's
+    hyperparameters."""
     settings = summary.get("settings")
     if isinstance(settings, dict):
-        return flatten(settings)
-    return {key: summary[key] for key in ("n_timesteps", "eval_freq", "eval_episodes") if key in summary}
+        flat = flatten(settings)
+    else:
+        flat = {key: summary[key] for key in ("n_timesteps", "eval_freq", "eval_episodes") if key in summary}
+    params = summary.get("params")
+    if isinstance(params, list) and params:
+        flat["params"] = " ".join(map(str, params))
+    return flat
 
 
 def settings_differences(old: dict[str, object], new: dict[str, object]) -> list[str]:
