@@ -142,11 +142,15 @@ def test_non_finite_td_errors_are_refused_and_nothing_changes(counter_spaces, ba
     samples = buffer.sample(8)
     before = (buffer.tree._sum.copy(), buffer.tree._min.copy(), buffer.max_priority)
     td = np.ones(8)
-    td[5] = bad
-    with pytest.raises(ValueError, match="td_errors"):
+    td[[2, 5]] = bad
+    with pytest.raises(ValueError, match="td_errors must be finite; got 2 NaN or inf"):
         buffer.update_priorities(samples.indices, td)
     with pytest.raises(ValueError, match="td_errors"):
         buffer.update_priorities(samples.indices, th.as_tensor(td))
+    negative = samples.indices.copy()
+    negative[6] = -1
+    with pytest.raises(ValueError, match="non-negative integer ids"):
+        buffer.update_priorities(negative, np.ones(8))
     np.testing.assert_array_equal(buffer.tree._sum, before[0])
     np.testing.assert_array_equal(buffer.tree._min, before[1])
     assert buffer.max_priority == before[2]

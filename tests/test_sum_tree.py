@@ -40,6 +40,33 @@ def test_find_agrees_with_prefix_sums(capacity, root_width):
 
 
 @pytest.mark.parametrize("root_width", ROOT_WIDTHS)
+@pytest.mark.parametrize("capacity", CAPACITIES)
+def test_ascending_and_shuffled_queries_find_the_same_leaves(capacity, root_width):
+    # Ascending targets take the merge walk over the root's prefix sums, others a binary search each.
+    tree, _ = random_tree(capacity, zero_fraction=0.3, seed=5, root_width=root_width)
+    rng = np.random.default_rng(2)
+    boundaries = tree._root_prefix_sums()  # targets exactly on a child's edge, where side="right" matters
+    targets = np.sort(np.concatenate([rng.random(3000) * tree.total, boundaries, boundaries, [tree.total]]))
+    ascending, ascending_values = tree.find(targets)
+    order = rng.permutation(targets.size)
+    shuffled, shuffled_values = tree.find(targets[order])
+    np.testing.assert_array_equal(ascending[order], shuffled)
+    np.testing.assert_array_equal(ascending_values[order], shuffled_values)
+
+
+@pytest.mark.parametrize("root_width", ROOT_WIDTHS)
+@pytest.mark.parametrize("capacity", [7, 1025])
+def test_stratified_sample_is_find_of_its_segment_points(capacity, root_width):
+    tree, _ = random_tree(capacity, zero_fraction=0.2, seed=6, root_width=root_width)
+    uniform = np.random.default_rng(3).random(64)
+    points = (uniform + np.arange(64)) * (tree.total / 64)  # Schaul et al.'s segments, in numpy
+    for got, expected in zip(tree.stratified_sample(64, uniform=uniform), tree.find(points)):
+        np.testing.assert_array_equal(got, expected)
+    with pytest.raises(ValueError, match="uniform must have shape"):
+        tree.stratified_sample(64, uniform=uniform[:10])
+
+
+@pytest.mark.parametrize("root_width", ROOT_WIDTHS)
 @pytest.mark.parametrize("capacity", [16, 1000, 1025])
 @pytest.mark.parametrize("n_filled", [None, 601])
 def test_stratified_frequencies_are_proportional(capacity, n_filled, root_width):

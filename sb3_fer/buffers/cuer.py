@@ -107,8 +107,8 @@ class CUERReplayBuffer(SumTreeReplayBuffer):
         PrioritizedReplayBufferSamples
             The batch, drawn with the priorities held before this call; ``weights`` all ones.
         """
-        cuer_decay(batch_size, self.psi)  # refuse a batch it cannot decay before drawing it
+        factor = cuer_decay(batch_size, self.psi)  # refuse a batch it cannot decay before drawing it
         leaves, _ = self._draw(batch_size)
-        self.decay_drawn(leaves, batch_size)
+        self.tree._scale(leaves, factor, MIN_PRIORITY)  # decay_drawn without its checks: the tree drew them
         weights = np.ones((leaves.shape[0], 1), dtype=np.float32)
         return self._gather(leaves, weights, self._ids(leaves), env)

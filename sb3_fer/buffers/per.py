@@ -137,12 +137,10 @@ class PERReplayBuffer(SumTreeReplayBuffer):
         ids = ids.reshape(-1)
         if td.shape != ids.shape:
             raise ValueError(f"td_errors has {td.size} elements but indices has {ids.size}")
-        if not np.isfinite(td).all():
-            raise ValueError(f"td_errors must be finite; got {np.count_nonzero(~np.isfinite(td))} NaN or inf values")
-        if ids.size and (ids.dtype.kind not in "iu" or ids.min() < 0):
+        if ids.size and ids.dtype.kind not in "iu":
             raise ValueError("indices must be the non-negative integer ids returned by sample()")
-        self.priorities_fed_back = True
-        leaves, priorities, max_priority = _fresh_priorities(
+        # The finiteness and sign checks run inside the kernel's one pass; nothing is written before them.
+        leaves, priorities, max_priority, n_not_finite, negative_id = _fresh_priorities(
             ids.astype(np.int64, copy=False),
             td,
             self.td_floor,
@@ -152,6 +150,11 @@ class PERReplayBuffer(SumTreeReplayBuffer):
             self.n_envs,
             self._row_version,
         )
+        if n_not_finite:
+            raise ValueError(f"td_errors must be finite; got {n_not_finite} NaN or inf values")
+        if negative_id:
+            raise ValueError("indices must be the non-negative integer ids returned by sample()")
+        self.priorities_fed_back = True
         if not math.isfinite(max_priority):
             raise ValueError(f"td_errors too large: (|td_error| + eps) ** {self.alpha} overflows")
         if leaves.size == 0:
@@ -190,10 +193,17 @@ def _fresh_priorities(
     capacity: int,
     n_envs: int,
     row_version: np.ndarray,
-) -> tuple[np.ndarray, np.ndarray, float]:
+) -> tuple[np.ndarray, np.ndarray, float, int, bool]:
     """Leaves and priorities ``max((max(|td|, floor) + eps) ** alpha, MIN_PRIORITY)`` of the ids whose slot still holds
     the sampled transition (its row's version unchanged), in order, and the largest priority (inf on
-    overflow)."""
+    overflow); then the number of non-finite ``td`` and whether an id is negative (either voids the
+    rest: the caller raises)."""
+    n_not_finite, negative_id = 0, False
+    for i in range(td.shape[0]):
+        n_not_finite += not np.isfinite(td[i])
+        negative_id |= ids[i] < 0
+    if n_not_finite or negative_id:
+        return ids[:0], td[:0], 0.0, n_not_finite, negative_id
     leaves = np.empty(ids.shape[0], dtype=np.int64)
     priorities = np.empty(ids.shape[0], dtype=np.float64)
     count, largest = 0, 0.0
@@ -205,4 +215,4 @@ def _fresh_priorities(
         leaves[count], priorities[count] = leaf, priority
         largest = max(largest, priority)
         count += 1
-    return leaves[:count], priorities[:count], largest
+    return leaves[:count], priorities[:count], largest, 0, False

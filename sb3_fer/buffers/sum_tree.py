@@ -64,7 +64,6 @@ class SumTree:
         self.depth = levels - (self._root_width.bit_length() - 1)  # binary levels below the root's children
         self._nodes = np.zeros((2 * self._first_leaf, 2), dtype=np.float64)
         self._nodes[:, 1] = np.inf
-        self._offsets: dict[int, np.ndarray] = {}
 
     @property
     def _sum(self) -> np.ndarray:
@@ -130,7 +129,7 @@ class SumTree:
         leaves = self._check_leaves(leaves).reshape(-1)
         if not (np.isfinite(factor) and factor >= 0.0 and np.isfinite(floor) and floor >= 0.0):
             raise ValueError(f"factor and floor must be finite and >= 0, got factor={factor}, floor={floor}")
-        _scale(self._nodes, leaves, float(factor), float(floor), self.depth)
+        self._scale(leaves, float(factor), float(floor))
 
     def build(self, values: np.ndarray) -> None:
         """Replace every leaf at once, in O(capacity) (cheaper than ``set`` for a full rewrite).
@@ -201,23 +200,19 @@ class SumTree:
         values : np.ndarray
             Shape ``(batch_size,)``, float64, the values of ``leaves`` (all ``> 0``).
         """
-        root_prefix = self._root_prefix_sums()
-        total = self._check_not_empty(root_prefix[-1])
-        targets = np.random.random(batch_size) if uniform is None else np.array(uniform, dtype=np.float64)
-        offsets = self._offsets.get(batch_size)
-        if offsets is None:
-            offsets = self._offsets[batch_size] = np.arange(batch_size, dtype=np.float64)
-        targets += offsets
-        targets *= total / batch_size
-        return self._find(targets, root_prefix)
+        if uniform is None:
+            targets = np.random.random(batch_size)
+        else:
+            targets = np.array(uniform, dtype=np.float64)
+            if targets.shape != (batch_size,):
+                raise ValueError(f"uniform must have shape ({batch_size},), got {targets.shape}")
+        leaves, values, total = _stratified(self._nodes, targets, self._root_width, self.depth)
+        self._check_not_empty(total)
+        return leaves, values
 
     def _root_prefix_sums(self) -> np.ndarray:
         """``[0, c_0, c_0 + c_1, ...]`` over the root's children ``c``: shape ``(R + 1,)``, last entry the total."""
-        width = self._root_width
-        prefix = np.empty(width + 1, dtype=np.float64)
-        prefix[0] = 0.0
-        np.cumsum(self._sum[width : 2 * width], out=prefix[1:])
-        return prefix
+        return _root_prefix(self._nodes, self._root_width)
 
     @staticmethod
     def _check_not_empty(total: float) -> float:
@@ -245,6 +240,38 @@ class SumTree:
             return
         _write(self._nodes, leaves, np.asarray(values, dtype=np.float64), self.depth)
 
+    def _scale(self, leaves: np.ndarray, factor: float, floor: float) -> None:
+        """``scale`` without the argument checks: ``leaves`` int64 in range (e.g. drawn from this tree),
+        ``factor`` and ``floor`` finite floats ``>= 0``."""
+        _scale(self._nodes, leaves, factor, floor, self.depth)
+
+
+@numba.njit(cache=True, nogil=True)
+def _root_prefix(tree: np.ndarray, width: int) -> np.ndarray:
+    """``[0, c_0, c_0 + c_1, ...]`` over the root's ``width`` children, summed left to right as
+    ``np.cumsum`` does (bit-identical to it), in one compiled loop instead of a strided numpy call."""
+    prefix = np.empty(width + 1, dtype=np.float64)
+    prefix[0] = 0.0
+    for j in range(width):
+        prefix[j + 1] = prefix[j] + tree[width + j, 0]
+    return prefix
+
+
+@numba.njit(cache=True, nogil=True)
+def _stratified(tree: np.ndarray, targets: np.ndarray, width: int, depth: int) -> tuple[np.ndarray, np.ndarray, float]:
+    """``stratified_sample`` in one call: ``targets`` (consumed) holds the positions ``u_i`` in ``[0, 1]``
+    and becomes ``(u_i + i) * total / n``, as numpy would compute it. With an empty or overflowed tree
+    nothing is searched and no leaf is returned; the caller raises on the total."""
+    root_prefix = _root_prefix(tree, width)
+    total = root_prefix[width]
+    if not (total > 0.0 and total < np.inf):
+        return np.empty(0, dtype=np.int64), np.empty(0, dtype=np.float64), total
+    step = total / targets.shape[0]
+    for i in range(targets.shape[0]):
+        targets[i] = (targets[i] + i) * step
+    leaves, values = _find(tree, root_prefix, targets, width, depth)
+    return leaves, values, total
+
 
 @numba.njit(cache=True, nogil=True)
 def _find(
@@ -260,24 +287,41 @@ def _find(
 
     The descent runs level by level over the whole batch rather than query by query: each level's
     loads are then independent of one another, so their cache misses overlap instead of queueing
-    one behind the other down a single path.
+    one behind the other down a single path. Random targets make every comparison a coin flip for
+    the branch predictor, so both searches avoid branches on them: ascending targets (a stratified
+    batch always is) find their root child by one merge walk over the prefix sums instead of a binary
+    search each, and the descent selects its next node and target without a branch. Both give the
+    leaves ``np.searchsorted`` and the branching descent give, bit for bit.
     """
     cumulative = root_prefix[1:]
     last = np.searchsorted(cumulative, cumulative[-1], side="left")
-    nodes = np.searchsorted(cumulative, targets, side="right")
-    for i in range(nodes.shape[0]):
+    n = targets.shape[0]
+    ascending = True
+    for i in range(1, n):
+        if targets[i] < targets[i - 1]:
+            ascending = False
+            break
+    if ascending:
+        nodes = np.empty(n, dtype=np.int64)
+        child = 0
+        for i in range(n):
+            # The first child whose cumulative sum exceeds the target: searchsorted(side="right").
+            while child < width and cumulative[child] <= targets[i]:
+                child += 1
+            nodes[i] = child
+    else:
+        nodes = np.searchsorted(cumulative, targets, side="right")
+    for i in range(n):
         child = min(nodes[i], last)
         targets[i] -= root_prefix[child]
         nodes[i] = child + width
     for _ in range(depth):
-        for i in range(nodes.shape[0]):
+        for i in range(n):
             left = 2 * nodes[i]
             left_mass = tree[left, 0]
-            if targets[i] >= left_mass and tree[left + 1, 0] > 0.0:
-                targets[i] -= left_mass
-                nodes[i] = left + 1
-            else:
-                nodes[i] = left
+            right = (targets[i] >= left_mass) & (tree[left + 1, 0] > 0.0)
+            nodes[i] = left + right
+            targets[i] = targets[i] - left_mass if right else targets[i]
     values = np.empty(nodes.shape[0], dtype=np.float64)
     first_leaf = tree.shape[0] // 2
     for i in range(nodes.shape[0]):
