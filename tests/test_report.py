@@ -1,6 +1,7 @@
 """``sb3-fer report`` on synthetic results whose answers are known in closed form."""
 
 import dataclasses
+import itertools
 import json
 import math
 import subprocess
@@ -219,6 +220,25 @@ def test_threshold_and_speed_up_definitions():
     assert str(eff.speed_up(None, None, 10_000)) == "—"
 
 
+def test_speed_up_interval_is_the_bootstrap_of_two_seeds_each_enumerated():
+    # Two seeds a side, so every resample is one of 3 equally spaced mean curves (1/4, 1/2, 1/4).
+    steps = np.arange(5)
+    baseline = np.array([[0, 6, 6, 6, 6], [0, 0, 0, 0, 0]], dtype=float)  # AA at 1; AB, BB never (-> 4)
+    method = np.array([[0, 0, 6, 6, 6], [0, 0, 0, 0, 12]], dtype=float)  # CC at 2; CD [0 0 3 3 9] at 4; DD at 4
+    np.testing.assert_array_equal(eff.steps_reaching(steps, baseline.T, 5.0, censor=-1.0), [1.0, -1.0])
+    # Ratios baseline/method: 1/2 (p 1/16), 1/4 (3/16), 2 (3/16), 1 (9/16); both tails hold more than 2.5%.
+    assert eff.speed_up_interval(steps, baseline, method, 5.0, **FAST) == (0.25, 2.0)
+    assert eff.speed_up_interval(steps, method, baseline, 5.0, **FAST) == (0.5, 4.0)
+    # The point estimate compares the two mean curves: the baseline's never gets there, the method's at 4.
+    point = eff.speed_up(
+        eff.first_step_reaching(steps, baseline.mean(axis=0), 5.0),
+        eff.first_step_reaching(steps, method.mean(axis=0), 5.0),
+        4,
+    )
+    assert str(point) == ">1.00"
+    assert all(math.isnan(bound) for bound in eff.speed_up_interval(steps, baseline[:1], method, 5.0))
+
+
 def test_shards_duplicates_truncated_rows_and_unfinished_run(tmp_path):
     full = synthetic()
     short = (full["env"] == "EnvA-v0") & (full["buffer"] == "fer") & (full["seed"] == 3) & (full["step"] > 7000)
@@ -277,6 +297,15 @@ def test_write_report_files(tmp_path):
         assert header in markdown
     assert "| EnvA-v0 | sac/fer | 5 | 80.00 | [" in markdown  # AUC row
     assert "| 4000 | 2.00 |" in markdown
+    # fer's resampled mean curve always reaches 0.8 B at 4000; uniform's at 8000, or at 7000 when the mean of
+    # its 5 resampled offsets is >= 0.8 B - 0.9 B * 7/8: 1.8% of the 5^5 resamples on EnvA (below the 2.5%
+    # tail), 16.2% on EnvB.
+    for env, lower in (("EnvA-v0", 2.0), ("EnvB-v0", 1.75)):
+        plateau, delta, offsets = ENVS[env]
+        means = np.array([sum(c) for c in itertools.product(offsets, repeat=5)]) * delta / 5
+        assert (np.mean(means >= 0.8 * plateau - 0.9 * plateau * 7 / 8) > 0.025) == (lower == 1.75)
+        fer = row(report.efficiency, env=env, method="sac/fer")
+        assert (fer["speed_up_low"], fer["speed_up_high"]) == (lower, 2.0)
     assert "| sac/fer | 2 | 10 |" in markdown and "| 1.000 | [1.000, 1.000] |" in markdown
     assert "common step grid" in markdown
     runs = pd.read_csv(out / "runs.csv")

@@ -9,6 +9,8 @@ import numpy as np
 from numpy.lib.stride_tricks import sliding_window_view
 from scipy import integrate
 
+from sb3_fer.benchmark.statistics import bootstrap_interval
+
 
 def normalized_auc(steps: np.ndarray, returns: np.ndarray) -> np.ndarray:
     """Trapezoid area under ``returns`` over ``steps`` divided by the step span: a mean return over the span.
@@ -98,12 +100,84 @@ def first_step_reaching(steps: np.ndarray, curve: np.ndarray, threshold: float) 
     A curve that starts at or above the threshold is the untrained policy's score (Ant-v5 standing still),
     which says nothing of learning: the count starts from the curve's first value below the threshold.
     """
-    curve = np.asarray(curve)
-    below = np.flatnonzero(curve < threshold)
-    if not below.size:
-        return None
-    reached = below[0] + np.flatnonzero(curve[below[0] :] >= threshold)
-    return int(np.asarray(steps)[reached[0]]) if reached.size else None
+    reached = steps_reaching(steps, np.asarray(curve, dtype=float), threshold, censor=math.nan)
+    return None if math.isnan(reached) else int(reached)
+
+
+def steps_reaching(steps: np.ndarray, curves: np.ndarray, threshold: float, censor: float) -> np.ndarray:
+    """:func:`first_step_reaching` of many curves at once, ``censor`` where a curve never reaches it.
+
+    Parameters
+    ----------
+    steps : np.ndarray
+        Shape ``(n_steps,)``.
+    curves : np.ndarray
+        Shape ``(n_steps, ...)``: curves along the first axis.
+    threshold, censor : float
+        The threshold, and the value given to a curve that does not reach it.
+
+    Returns
+    -------
+    np.ndarray
+        Shape ``curves.shape[1:]``, float.
+    """
+    has_been_below = np.logical_or.accumulate(curves < threshold, axis=0)
+    reached = has_been_below & (curves >= threshold)
+    first = np.asarray(steps, dtype=float)[np.argmax(reached, axis=0)]
+    return np.where(reached.any(axis=0), first, censor)
+
+
+def speed_up_interval(
+    steps: np.ndarray,
+    baseline_runs: np.ndarray,
+    method_runs: np.ndarray,
+    threshold: float,
+    *,
+    n_resamples: int = 10_000,
+    confidence: float = 0.95,
+    seed: int = 0,
+) -> tuple[float, float]:
+    """Percentile bootstrap interval of the speed-up ``steps(baseline) / steps(method)`` over seeds.
+
+    Each resample draws the seeds of the baseline and of the method apart (with replacement), averages
+    each side's curves and compares the two mean curves, as the point estimate does. A resampled mean
+    curve that never reaches the threshold counts as reaching it at the last step, the bound the
+    point estimate gives (so a resample in which neither reaches it gives 1): the interval understates
+    speed-ups and slow-downs that the budget cuts off, never overstates them.
+
+    Parameters
+    ----------
+    steps : np.ndarray
+        Shape ``(n_steps,)``, the common grid.
+    baseline_runs, method_runs : np.ndarray
+        Shapes ``(n_baseline_seeds, n_steps)`` and ``(n_method_seeds, n_steps)``.
+    threshold : float
+        The env's threshold.
+    n_resamples, confidence, seed
+        See :func:`sb3_fer.benchmark.statistics.bootstrap_interval`.
+
+    Returns
+    -------
+    tuple of float
+        Lower and upper bounds; ``nan`` when either side has fewer than two seeds.
+    """
+    if len(baseline_runs) < 2 or len(method_runs) < 2:
+        return math.nan, math.nan
+    last = float(np.asarray(steps)[-1])
+
+    def ratio(baseline: np.ndarray, method: np.ndarray, axis: int = -1) -> np.ndarray:
+        # Resampled as (n_steps, resamples, seeds): the seeds are averaged, the steps scanned.
+        baseline_steps = steps_reaching(steps, baseline.mean(axis=axis), threshold, last)
+        return baseline_steps / steps_reaching(steps, method.mean(axis=axis), threshold, last)
+
+    low, high = bootstrap_interval(
+        [np.asarray(baseline_runs, dtype=float).T, np.asarray(method_runs, dtype=float).T],
+        ratio,
+        n_resamples=n_resamples,
+        confidence=confidence,
+        seed=seed,
+    )
+    return float(low), float(high)
 
 
 @dataclass(frozen=True)

@@ -150,6 +150,7 @@ def render_markdown(
         | {"threshold": f"{r.threshold:.2f} ({r.threshold_source})"}
         | {"steps to threshold": "not reached" if pd.isna(r.steps_to_threshold) else int(r.steps_to_threshold)}
         | {f"speed-up vs {config.baseline}": _speed_up_text(r.speed_up, r.speed_up_relation)}
+        | {f"{ci} ": _interval(r.speed_up_low, r.speed_up_high)}
         for r in report.efficiency.itertuples()
     ]
     norm_rows = [
@@ -193,7 +194,10 @@ def render_markdown(
         f"seed-mean final return of the env's methods ({fraction:g} × best for positive returns). **Steps to "
         "threshold**: first common-grid step where the seed-mean curve is ≥ the threshold, counted from its first "
         "value below it (a curve that starts above it is the untrained policy's score). **Speed-up**: "
-        f"steps(algo/{config.baseline}) / steps(method); '>x' or '<x' is a bound when only one of them reached it.",
+        f"steps(algo/{config.baseline}) / steps(method); '>x' or '<x' is a bound when only one of them reached it. "
+        "Its interval resamples each method's seeds apart and counts a resampled mean curve that does not reach "
+        "the threshold as reaching it at the grid's last step, so it understates, never overstates, a speed-up "
+        "or slow-down that the budget cuts off.",
         "- **Normalised score**: (final − low) / (high − low) per env, low/high = min/max of per-run final returns "
         "over all methods of the env unless given with --normalize.",
         "- **IQM**: 25% trimmed mean of normalised scores of all runs of all aggregated envs; **P(method > "

@@ -27,7 +27,9 @@ A *run* is ``(env, algo, buffer, seed)``; a *method* is ``algo/buffer``. Definit
   highest seed-mean final return among the env's methods (80% of it for a positive return).
   **Steps to threshold**: first common-grid step at which the method's seed-mean curve is ``>=`` the threshold,
   counted from the curve's first value below it (a curve that starts above it is the untrained policy's score).
-  **Speed-up**: ``steps(algo/uniform) / steps(method)``; a bound (``>`` or ``<``) when only one reached it.
+  **Speed-up**: ``steps(algo/uniform) / steps(method)``; a bound (``>`` or ``<``) when only one reached it. Its
+  interval resamples each side's seeds apart and counts a resampled curve that does not reach the threshold
+  as reaching it at the grid's last step (``efficiency.speed_up_interval``), so it never overstates a speed-up.
 * **Normalised score** of a run: ``(final - low) / (high - low)`` with ``low, high`` the min and max of the
   per-run final returns of all methods of the env, or ``--normalize ENV=LOW:HIGH``.
 * **Aggregates**, per algo over the envs that have all its methods: IQM of normalised scores and probability of
@@ -239,6 +241,7 @@ def build_report(
         best = max(final_means.values())
         threshold = config.thresholds.get(env, eff.default_threshold(best, config.threshold_fraction))
         reached: dict[str, int | None] = {}
+        method_curves: dict[str, np.ndarray] = {}
         method_rows = wide.index.get_level_values("algo") + "/" + wide.index.get_level_values("buffer")
         for method in (m for m in methods if m in final_means):
             estimate = st.mean_estimate(finals[method], **boot)
@@ -253,7 +256,8 @@ def build_report(
                 | {"per_seed": ", ".join(f"{value:.1f}" for value in method_runs["final"])}
                 | {"collapsed": int(collapsed.sum()), "no_gain": int(no_gain.sum())}
             )
-            curve = wide[method_rows == method].to_numpy().mean(axis=0)
+            method_curves[method] = wide[method_rows == method].to_numpy()
+            curve = method_curves[method].mean(axis=0)
             reached[method] = eff.first_step_reaching(grid, curve, threshold)
             if curve[0] >= threshold:
                 notes.append(
@@ -264,11 +268,15 @@ def build_report(
             aucs = env_runs.loc[env_runs["method"] == method, "auc"].to_numpy()
             estimate = st.mean_estimate(aucs, **boot) if len(grid) >= 2 else st.Estimate(math.nan, math.nan, math.nan)
             baseline = f"{method.split('/', 1)[0]}/{config.baseline}"
+            interval = (math.nan, math.nan)
             if method == baseline:
                 ratio, relation = math.nan, "baseline"
             elif baseline in reached:
                 speed_up = eff.speed_up(reached[baseline], reached[method], int(grid[-1]))
                 ratio, relation = speed_up.ratio, speed_up.relation or "neither reached"
+                interval = eff.speed_up_interval(
+                    grid, method_curves[baseline], method_curves[method], threshold, **boot
+                )
             else:
                 ratio, relation = math.nan, "no baseline"
             efficiency_rows.append(
@@ -276,6 +284,7 @@ def build_report(
                 | {"auc_low": estimate.low, "auc_high": estimate.high, "threshold": threshold}
                 | {"threshold_source": "given" if env in config.thresholds else f"{config.threshold_fraction:g} rule"}
                 | {"steps_to_threshold": reached[method], "speed_up": ratio, "speed_up_relation": relation}
+                | {"speed_up_low": interval[0], "speed_up_high": interval[1]}
             )
     runs = runs.reset_index()
     normalization, aggregate, aggregate_envs = aggregate_scores(
