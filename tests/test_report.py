@@ -214,6 +214,7 @@ def test_threshold_and_speed_up_definitions():
     # Starting above the threshold (the untrained policy) does not count: from the first value below it.
     assert eff.first_step_reaching(np.array([0, 10, 20, 30]), np.array([9.0, 6.0, 1.0, 5.0]), 5.0) == 30
     assert eff.first_step_reaching(np.array([0, 10]), np.array([9.0, 6.0]), 5.0) is None
+    assert eff.first_step_reaching(np.array([]), np.array([]), 5.0) is None
     assert str(eff.speed_up(8000, 4000, 10_000)) == "2.00"
     assert str(eff.speed_up(None, 4000, 10_000)) == ">2.50"
     assert str(eff.speed_up(5000, None, 10_000)) == "<0.50"

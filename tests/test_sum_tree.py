@@ -64,6 +64,18 @@ def test_stratified_sample_is_find_of_its_segment_points(capacity, root_width):
         np.testing.assert_array_equal(got, expected)
     with pytest.raises(ValueError, match="uniform must have shape"):
         tree.stratified_sample(64, uniform=uniform[:10])
+    for bad in (np.nan, -0.5, 1.5):
+        with pytest.raises(ValueError, match=r"uniform must hold values in \[0, 1\]"):
+            tree.stratified_sample(2, uniform=np.array([0.5, bad]))
+
+
+def test_a_refused_draw_consumes_no_randomness():
+    np.random.seed(0)
+    with pytest.raises(ValueError, match="empty"):
+        SumTree(4).stratified_sample(3)
+    after = np.random.random()
+    np.random.seed(0)
+    assert after == np.random.random()
 
 
 @pytest.mark.parametrize("root_width", ROOT_WIDTHS)

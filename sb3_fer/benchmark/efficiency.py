@@ -121,6 +121,8 @@ def steps_reaching(steps: np.ndarray, curves: np.ndarray, threshold: float, cens
     np.ndarray
         Shape ``curves.shape[1:]``, float.
     """
+    if curves.shape[0] == 0:
+        return np.full(curves.shape[1:], censor, dtype=float)
     has_been_below = np.logical_or.accumulate(curves < threshold, axis=0)
     reached = has_been_below & (curves >= threshold)
     first = np.asarray(steps, dtype=float)[np.argmax(reached, axis=0)]
@@ -159,9 +161,10 @@ def speed_up_interval(
     Returns
     -------
     tuple of float
-        Lower and upper bounds; ``nan`` when either side has fewer than two seeds.
+        Lower and upper bounds; ``nan`` when either side has fewer than two seeds or the grid fewer
+        than two steps.
     """
-    if len(baseline_runs) < 2 or len(method_runs) < 2:
+    if len(baseline_runs) < 2 or len(method_runs) < 2 or len(steps) < 2:
         return math.nan, math.nan
     last = float(np.asarray(steps)[-1])
 

@@ -274,9 +274,10 @@ def build_report(
             elif baseline in reached:
                 speed_up = eff.speed_up(reached[baseline], reached[method], int(grid[-1]))
                 ratio, relation = speed_up.ratio, speed_up.relation or "neither reached"
-                interval = eff.speed_up_interval(
-                    grid, method_curves[baseline], method_curves[method], threshold, **boot
-                )
+                if speed_up.relation:  # neither reaching it says nothing of speed: no interval either
+                    interval = eff.speed_up_interval(
+                        grid, method_curves[baseline], method_curves[method], threshold, **boot
+                    )
             else:
                 ratio, relation = math.nan, "no baseline"
             efficiency_rows.append(

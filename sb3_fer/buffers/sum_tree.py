@@ -2,7 +2,8 @@
 
 In the style of Dopamine's ``sum_tree.py``. A batch of queries and a batch of writes each run in one
 compiled loop (numba): the tree is memory-bound, and per-level numpy calls cost more than the scalar
-work itself. Bulk rebuilds (``build``) and the wide root's prefix sums stay in numpy.
+work itself; so does a stratified draw, prefix sums of the wide root included. Bulk rebuilds
+(``build``) stay in numpy.
 
 Layout
 ------
@@ -14,10 +15,11 @@ node ``P + j``. Leaves ``capacity <= j < P`` are padding. Any capacity works, at
 twice the memory: 32 bytes per leaf of ``P``.
 
 The root is wide: instead of the top ``log2(R)`` levels of a binary tree it has ``R = root_width``
-children, nodes ``R .. 2 R - 1``, and is not stored. A query finds its child with one ``searchsorted``
-in their cumulative sums (``R + 1`` values, computed per query), which replaces ``log2(R)`` levels of
-descent; an update stops at the children, which saves as many levels of propagation. ``root_width=1``
-is the plain binary tree. Nodes above the children (heap indices ``1 .. R - 1``) are unused.
+children, nodes ``R .. 2 R - 1``, and is not stored. A query finds its child in their cumulative sums
+(``R + 1`` values, computed per query: a ``searchsorted``, or one merge walk for a batch of ascending
+queries), which replaces ``log2(R)`` levels of descent; an update stops at the children, which saves
+as many levels of propagation. ``root_width=1`` is the plain binary tree. Nodes above the children
+(heap indices ``1 .. R - 1``) are unused.
 
 Invariants
 ----------
@@ -34,6 +36,8 @@ Invariants
 """
 
 from __future__ import annotations
+
+import math
 
 import numba
 import numpy as np
@@ -200,15 +204,17 @@ class SumTree:
         values : np.ndarray
             Shape ``(batch_size,)``, float64, the values of ``leaves`` (all ``> 0``).
         """
+        root_prefix = self._root_prefix_sums()
+        total = self._check_not_empty(root_prefix[-1])  # before drawing: a refused draw consumes no randomness
         if uniform is None:
             targets = np.random.random(batch_size)
         else:
             targets = np.array(uniform, dtype=np.float64)
             if targets.shape != (batch_size,):
                 raise ValueError(f"uniform must have shape ({batch_size},), got {targets.shape}")
-        leaves, values, total = _stratified(self._nodes, targets, self._root_width, self.depth)
-        self._check_not_empty(total)
-        return leaves, values
+            if not ((targets >= 0.0) & (targets <= 1.0)).all():
+                raise ValueError("uniform must hold values in [0, 1]")
+        return _stratified(self._nodes, root_prefix, targets, total, self._root_width, self.depth)
 
     def _root_prefix_sums(self) -> np.ndarray:
         """``[0, c_0, c_0 + c_1, ...]`` over the root's children ``c``: shape ``(R + 1,)``, last entry the total."""
@@ -218,7 +224,7 @@ class SumTree:
     def _check_not_empty(total: float) -> float:
         if not total > 0.0:
             raise ValueError("the sum tree is empty: every leaf is 0")
-        if not np.isfinite(total):
+        if not math.isfinite(total):
             raise ValueError(f"the total mass of the sum tree overflowed ({total}); use smaller values")
         return float(total)
 
@@ -258,19 +264,15 @@ def _root_prefix(tree: np.ndarray, width: int) -> np.ndarray:
 
 
 @numba.njit(cache=True, nogil=True)
-def _stratified(tree: np.ndarray, targets: np.ndarray, width: int, depth: int) -> tuple[np.ndarray, np.ndarray, float]:
-    """``stratified_sample`` in one call: ``targets`` (consumed) holds the positions ``u_i`` in ``[0, 1]``
-    and becomes ``(u_i + i) * total / n``, as numpy would compute it. With an empty or overflowed tree
-    nothing is searched and no leaf is returned; the caller raises on the total."""
-    root_prefix = _root_prefix(tree, width)
-    total = root_prefix[width]
-    if not (total > 0.0 and total < np.inf):
-        return np.empty(0, dtype=np.int64), np.empty(0, dtype=np.float64), total
+def _stratified(
+    tree: np.ndarray, root_prefix: np.ndarray, targets: np.ndarray, total: float, width: int, depth: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """``stratified_sample``'s points and search in one call: ``targets`` (consumed) holds the positions
+    ``u_i`` in ``[0, 1]`` and becomes ``(u_i + i) * total / n``, as numpy would compute it (so ascending)."""
     step = total / targets.shape[0]
     for i in range(targets.shape[0]):
         targets[i] = (targets[i] + i) * step
-    leaves, values = _find(tree, root_prefix, targets, width, depth)
-    return leaves, values, total
+    return _find(tree, root_prefix, targets, width, depth)
 
 
 @numba.njit(cache=True, nogil=True)
@@ -291,14 +293,15 @@ def _find(
     the branch predictor, so both searches avoid branches on them: ascending targets (a stratified
     batch always is) find their root child by one merge walk over the prefix sums instead of a binary
     search each, and the descent selects its next node and target without a branch. Both give the
-    leaves ``np.searchsorted`` and the branching descent give, bit for bit.
+    leaves ``np.searchsorted`` and the branching descent give, bit for bit, for any non-NaN targets (a
+    NaN is never taken as ascending).
     """
     cumulative = root_prefix[1:]
     last = np.searchsorted(cumulative, cumulative[-1], side="left")
     n = targets.shape[0]
-    ascending = True
+    ascending = n == 0 or targets[0] == targets[0]
     for i in range(1, n):
-        if targets[i] < targets[i - 1]:
+        if not targets[i] >= targets[i - 1]:
             ascending = False
             break
     if ascending:
