@@ -17,6 +17,7 @@ from dataclasses import asdict
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, cast
 
+from sb3_fer.benchmark.provenance import package_versions
 from sb3_fer.benchmark.schema import DIAGNOSTICS_CSV, checkpoint_dir, read_summary
 from sb3_fer.benchmark.spec import ResolvedRun, RunSpec
 from sb3_fer.checkpoint import ResumableCheckpoint, TrainingInterrupted, UnsupportedEnvError
@@ -226,6 +227,7 @@ class _Run:
             "params_sha256": params_digest(model),
             "resumed_at": self.clock.resumed_at,
             "settings": self.settings,
+            "versions": package_versions(),
         }
         write_summary(self.out, spec.run_id, summary)
         shutil.rmtree(checkpoint_dir(self.out, spec.run_id), ignore_errors=True)

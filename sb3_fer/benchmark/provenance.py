@@ -4,14 +4,18 @@ A finished run of ``sb3-fer bench`` records ``settings`` (``ResolvedRun.settings
 ``n_timesteps``, ``eval_freq``, ``eval_episodes``, sb3_fer version). ``check_finished_settings`` compares
 them with what a rerun asks for, and ``sb3_fer.benchmark.results.method_settings`` across the
 runs of one method that a report merges. Runs written before settings were recorded give what they
-have; keys only one side records are not compared.
+have; keys only one side records are not compared. It also records the versions it ran on
+(``package_versions``): not compared, but a report notes where they differ
+(``sb3_fer.benchmark.results.version_notes``).
 """
 
 from __future__ import annotations
 
 import json
+import platform
 import shutil
 from collections.abc import Iterable
+from importlib import metadata
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -21,6 +25,21 @@ from sb3_fer.settings import flatten
 
 if TYPE_CHECKING:
     from sb3_fer.benchmark.spec import ResolvedRun
+
+
+RECORDED_DISTRIBUTIONS = ("torch", "stable-baselines3", "gymnasium", "mujoco", "numpy", "highway-env", "ale-py")
+"""What a run's results may depend on beside its settings; those not installed are left out."""
+
+
+def package_versions() -> dict[str, str]:
+    """``{"python": ..., distribution: version}`` for the :data:`RECORDED_DISTRIBUTIONS` installed."""
+    versions = {"python": platform.python_version()}
+    for name in RECORDED_DISTRIBUTIONS:
+        try:
+            versions[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            continue
+    return versions
 
 
 class SettingsMismatch(ValueError):

@@ -1,5 +1,5 @@
-"""What the runs of a report were made with, from their ``runs/<run>.json``: each method's settings, and each
-run's ``learning_starts`` with the warnings it calls for.
+"""What the runs of a report were made with, from their ``runs/<run>.json``: each method's settings, where the
+runs of an env ran on different package versions, and each run's ``learning_starts`` with the warnings it calls for.
 
 The CSV files themselves are read by :func:`sb3_fer.benchmark.schema.load_results` and
 :func:`sb3_fer.benchmark.schema.load_diagnostics`.
@@ -80,6 +80,30 @@ def method_settings(
         method: MethodSettings(settings if recorded else None, tuple(conflicts.get(method, ())))
         for method, (_, settings, recorded) in first_run.items()
     }
+
+
+def version_notes(directories: Sequence[str | Path]) -> list[str]:
+    """One line per env and package whose runs recorded different versions (``runs/<run>.json``'s ``versions``).
+
+    Versions are not settings: a report still merges such runs (a MuJoCo release can change the physics
+    slightly, and a benchmark grows over machines), but says which runs ran on what. Runs that record no
+    versions (written before they were recorded) are not counted.
+    """
+    seen: dict[tuple[str, str], dict[str, int]] = {}
+    for directory in directories:
+        for _, summary in summaries(directory):
+            versions = summary.get("versions")
+            if not isinstance(versions, dict):
+                continue
+            for package, version in versions.items():
+                counts = seen.setdefault((str(summary.get("env")), str(package)), {})
+                counts[str(version)] = counts.get(str(version), 0) + 1
+    return [
+        f"{env}: its runs ran on different {package} versions: "
+        + ", ".join(f"{version} ({count} runs)" for version, count in sorted(counts.items()))
+        for (env, package), counts in sorted(seen.items())
+        if len(counts) > 1
+    ]
 
 
 def run_learning_starts(directories: Sequence[str | Path], runs: Iterable[tuple]) -> dict[RunLabels, int]:

@@ -17,7 +17,7 @@ from sb3_fer.benchmark.diagnostics_plots import plot_diagnostics
 from sb3_fer.benchmark.markdown import render_markdown
 from sb3_fer.benchmark.plots import plot_learning_curves
 from sb3_fer.benchmark.report import Report, ReportConfig, build_report, method_order
-from sb3_fer.benchmark.results import method_settings, run_learning_starts
+from sb3_fer.benchmark.results import method_settings, run_learning_starts, version_notes
 from sb3_fer.benchmark.schema import RUN_KEY, ResultsError, load_diagnostics, load_results
 
 
@@ -59,6 +59,7 @@ def write_report(
         results = results[results["buffer"].isin(buffers)].reset_index(drop=True)
         notes.append(f"kept the buffers {', '.join(buffers)}")
     settings = method_settings(directories, buffers, check=not allow_mixed_settings)
+    notes.extend(version_notes(directories))
     run_keys = results[list(RUN_KEY)].drop_duplicates().itertuples(index=False, name=None)
     report = build_report(results, config, notes, run_learning_starts(directories, run_keys))
     out_dir = Path(out_dir)
