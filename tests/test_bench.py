@@ -9,6 +9,7 @@ import pytest
 import torch
 
 from sb3_fer.benchmark import schema
+from sb3_fer.benchmark.provenance import cpu_model
 from sb3_fer.benchmark.results import run_learning_starts, version_notes
 from sb3_fer.benchmark.runner import plan_runs
 from sb3_fer.cli.main import main
@@ -54,6 +55,7 @@ def test_bench_writes_all_runs_and_resumes(tmp_path, capsys):
     assert (out / "diagnostics.csv").read_text().splitlines()[0] == ",".join(schema.DIAGNOSTIC_COLUMNS)
     assert tuple(summary) == schema.SUMMARY_FIELDS and summary["learning_starts"] == 100
     assert summary["versions"]["torch"] == torch.__version__ and summary["versions"]["gymnasium"] == gym.__version__
+    assert summary["versions"]["cpu"] == cpu_model() != "unknown"
     results, _ = schema.load_results([out], finished_only=True)
     assert tuple(results.columns) == schema.RESULT_COLUMNS and len(results) == 18
     diagnostics = schema.load_diagnostics([out])
@@ -159,9 +161,9 @@ def test_version_notes_name_each_env_and_package_whose_runs_differ(tmp_path):
     runs = tmp_path / "runs"
     runs.mkdir()
     versions = {
-        "Hopper-v5__td3__fer__seed0": {"mujoco": "4.1.0", "torch": "2.13.0"},
-        "Hopper-v5__td3__fer__seed1": {"mujoco": "4.1.0", "torch": "2.13.0"},
-        "Hopper-v5__td3__per__seed2": {"mujoco": "4.2.0", "torch": "2.13.0"},
+        "Hopper-v5__td3__fer__seed0": {"mujoco": "4.1.0", "torch": "2.13.0", "cpu": "Intel Xeon"},
+        "Hopper-v5__td3__fer__seed1": {"mujoco": "4.1.0", "torch": "2.13.0", "cpu": "Intel Xeon"},
+        "Hopper-v5__td3__per__seed2": {"mujoco": "4.2.0", "torch": "2.13.0", "cpu": "AMD EPYC"},
         "Ant-v5__td3__fer__seed0": {"mujoco": "4.2.0"},
         "Ant-v5__td3__fer__seed1": None,  # written before versions were recorded: not counted
     }
@@ -171,5 +173,6 @@ def test_version_notes_name_each_env_and_package_whose_runs_differ(tmp_path):
         summary |= {} if recorded is None else {"versions": recorded}
         (runs / f"{run_id}.json").write_text(json.dumps(summary))
     assert version_notes([tmp_path]) == [
-        "Hopper-v5: its runs ran on different mujoco versions: 4.1.0 (2 runs), 4.2.0 (1 runs)"
+        "Hopper-v5: its runs ran on different CPUs: AMD EPYC (1 run), Intel Xeon (2 runs)",
+        "Hopper-v5: its runs ran on different mujoco versions: 4.1.0 (2 runs), 4.2.0 (1 run)",
     ]

@@ -99,8 +99,8 @@ def version_notes(directories: Sequence[str | Path]) -> list[str]:
                 counts = seen.setdefault((str(summary.get("env")), str(package)), {})
                 counts[str(version)] = counts.get(str(version), 0) + 1
     return [
-        f"{env}: its runs ran on different {package} versions: "
-        + ", ".join(f"{version} ({count} runs)" for version, count in sorted(counts.items()))
+        f"{env}: its runs ran on different {'CPUs' if package == 'cpu' else f'{package} versions'}: "
+        + ", ".join(f"{version} ({count} run{'s' if count > 1 else ''})" for version, count in sorted(counts.items()))
         for (env, package), counts in sorted(seen.items())
         if len(counts) > 1
     ]

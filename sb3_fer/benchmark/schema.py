@@ -47,7 +47,7 @@ SUMMARY_FIELDS = (
     "params_sha256",  # of the final weights (sb3_fer.benchmark.execute.params_digest)
     "resumed_at",  # steps the run resumed at
     "settings",  # what defines its results, compared before a run is reused (sb3_fer.benchmark.provenance)
-    "versions",  # python and packages of the process that finished it (provenance.package_versions); noted
+    "versions",  # python, CPU model and packages of the process that finished it (provenance.package_versions); noted
 )
 """The keys of ``runs/<run>.json`` as written now. Runs of older versions lack some of them (``learning_starts``,
 ``params_sha256``, ``resumed_at``, ``settings``, ``versions``): readers take each with ``.get``."""
