@@ -10,7 +10,7 @@ from sb3_fer.algorithms import ALGOS
 from sb3_fer.buffers import get_buffer_class
 from sb3_fer.zoo import SB3_FER_ONLY_KEYS, load_entries, load_hyperparams, parse_hyperparams, parse_override
 from sb3_fer.zoo.builder import build_model, make_env
-from sb3_fer.zoo.hyperparams import referenced_class
+from sb3_fer.zoo.references import referenced_class
 from sb3_fer.zoo.resolve import resolve_config
 
 PAPER_ENVS = {"Pendulum-v1", "Hopper-v5", "Walker2d-v5", "HalfCheetah-v5", "Ant-v5", "Humanoid-v5", "racetrack-v1"}

@@ -63,6 +63,7 @@ def run(args: argparse.Namespace) -> int:
     from sb3_fer.tuning import study as tuning
     from sb3_fer.tuning.objective import check_trials_can_start, make_objective
     from sb3_fer.tuning.space import fixed_keys, has_kl_term, search_space
+    from sb3_fer.tuning.storage import open_storage
 
     check_run_arguments(args)
     check_output_dir("-f/--log-folder", args.log_folder)
@@ -91,7 +92,7 @@ def run(args: argparse.Namespace) -> int:
 
     if args.storage is None:
         args.log_folder.mkdir(parents=True, exist_ok=True)
-    storage = tuning.open_storage(args.storage or f"sqlite:///{(args.log_folder / 'optuna.db').resolve()}")
+    storage = open_storage(args.storage or f"sqlite:///{(args.log_folder / 'optuna.db').resolve()}")
     study_name = args.study_name or f"{args.algo}-{args.env}-fer"
     sampler = tuning.make_sampler(args.sampler, args.n_startup_trials, args.seed)
     pruner = tuning.make_pruner(args.pruner, args.n_startup_trials, args.n_timesteps)

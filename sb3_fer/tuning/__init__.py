@@ -2,9 +2,9 @@
 
 As rl_zoo3's ``hyperparams_opt.py`` and ``TrialEvalCallback`` are for ``train.py -optimize``:
 ``space`` defines the search space once (Optuna distributions) and applies a trial's values to an
-entry, ``objective`` trains and evaluates a trial with pruning, and ``study`` opens a study, records
-its settings in it and refuses to mix trials of other settings into it. The command line only parses
-its arguments and reports.
+entry, ``objective`` trains and evaluates a trial with pruning, ``storage`` opens the database the
+workers share, and ``study`` opens a study in it, records its settings in it and refuses to mix
+trials of other settings into it. The command line only parses its arguments and reports.
 
 The names below are imported on first use, so that ``import sb3_fer.tuning`` pulls in neither Optuna
 nor Stable-Baselines3.
@@ -34,7 +34,7 @@ _NAMES = {
     "best_trial": "study",
     "make_pruner": "study",
     "make_sampler": "study",
-    "open_storage": "study",
+    "open_storage": "storage",
     "open_study": "study",
     "settings_differences": "study",
     "tune_settings": "study",

@@ -173,52 +173,6 @@ def tune_settings(
     return TuneSettings(algo, env_id, config, space, n_evaluations, eval_episodes, entry_n_timesteps)
 
 
-def open_storage(url: str) -> Any:
-    """An Optuna storage: an RDB URL (``sqlite:///file.db``, ``postgresql://...``) or a journal ``*.log`` path.
-
-    Raises
-    ------
-    ValueError
-        ``url`` is neither, or the database cannot be opened (the URL shown without its password).
-    """
-    from pathlib import Path
-
-    import optuna
-    from optuna.storages.journal import JournalFileBackend, JournalStorage
-    from sqlalchemy.exc import IntegrityError, OperationalError, ProgrammingError, SQLAlchemyError
-
-    if url.endswith(".log") and "://" not in url:
-        Path(url).parent.mkdir(parents=True, exist_ok=True)
-        return JournalStorage(JournalFileBackend(url))
-    if "://" not in url:
-        raise ValueError(f"--storage {url!r} is neither a database URL (sqlite:///..., postgresql://...) nor a .log")
-    # Workers on one SQLite file queue for its lock; wait for it rather than fail after 5 s.
-    engine_kwargs = {"connect_args": {"timeout": 60}} if url.startswith("sqlite") else {}
-    failure: Exception
-    for attempt in range(4):
-        try:
-            return optuna.storages.RDBStorage(url, engine_kwargs=engine_kwargs)
-        except (IntegrityError, OperationalError, ProgrammingError) as error:
-            # Workers starting together on a new database race to create Optuna's tables; the loser
-            # fails on a duplicate, and finds the tables there when it tries again.
-            failure = error
-            time.sleep(0.2 * 2**attempt)
-        except (SQLAlchemyError, ImportError, ValueError) as error:
-            failure = error
-            break
-    message = str(failure).strip().splitlines()[0] if str(failure).strip() else type(failure).__name__
-    raise ValueError(f"cannot open --storage {_hide_password(url)!r}: {message}")
-
-
-def _hide_password(url: str) -> str:
-    from sqlalchemy.engine import make_url
-
-    try:
-        return make_url(url).render_as_string(hide_password=True)
-    except Exception:
-        return url
-
-
 def make_sampler(name: str, n_startup_trials: int, seed: int, n_existing_trials: int = 0) -> Any:
     """Optuna's TPE (``"tpe"``) or random (``"random"``) sampler, seeded for a worker.
 

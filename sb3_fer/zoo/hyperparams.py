@@ -20,6 +20,7 @@ import yaml
 
 from sb3_fer.sac_fer_options import SACFEROptions
 from sb3_fer.validation import check_int, check_number
+from sb3_fer.zoo.references import ConfigLoader, referenced_class
 
 HYPERPARAMS_DIR = Path(__file__).parent / "hyperparams"
 
@@ -29,59 +30,6 @@ _UNSUPPORTED_KEYS = {"callback", "vec_env_wrapper", "normalize_kwargs"}
 # SAC-FER's options (sb3_fer.SAC's own constructor arguments): not understood by stock SB3 (hence by rl_zoo3).
 SB3_FER_ONLY_KEYS = frozenset(SACFEROptions.names())
 _FLOAT = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)[eE][-+]?\d+")
-# rl_zoo3 ``eval``s a string replay_buffer_class in the namespace of rl_zoo3.exp_manager, which
-# imports rl_zoo3's own get_class_by_name; a class object instead ends up in rl_zoo3's config.yml as a
-# python/name tag, on which rl_zoo3.enjoy fails (it tests ``"HerReplayBuffer" in replay_buffer_class``).
-_CLASS_REFERENCE = re.compile(r"get_class_by_name\(\s*(['\"])([A-Za-z_][\w.]*)\1\s*\)")
-_ORDERED_DICT_TAG = "tag:yaml.org,2002:python/object/apply:collections.OrderedDict"
-_PYTHON_NAME_TAG = "tag:yaml.org,2002:python/name:"
-
-
-def class_reference(cls: type) -> str:
-    """``cls`` as a string that rl_zoo3 turns back into the class: ``"get_class_by_name('module.Class')"``."""
-    return f"get_class_by_name({cls.__module__ + '.' + cls.__qualname__!r})"
-
-
-def import_class(path: str, key: str) -> Any:
-    """The object a dotted ``module.Name`` path names (``key``: the hyperparameter, for the error)."""
-    module, _, name = path.rpartition(".")
-    try:
-        return getattr(importlib.import_module(module), name)
-    except (ImportError, AttributeError, ValueError) as error:
-        raise ValueError(f"hyperparameter {key}: cannot import {path!r}: {error}") from None
-
-
-def referenced_class(value: Any, key: str) -> Any:
-    """The class a ``class_reference`` string names; any other value unchanged."""
-    if isinstance(value, str) and (match := _CLASS_REFERENCE.fullmatch(value.strip())):
-        return import_class(match.group(2), key)
-    return value
-
-
-class _ConfigLoader(yaml.SafeLoader):
-    """``yaml.SafeLoader`` that also reads the two Python tags of rl_zoo3's config.yml: its entry, an
-    ``OrderedDict`` of ``[key, value]`` pairs, and classes (``!!python/name:module.Class``), imported as
-    a ``-conf`` module is; nothing else of Python's tags, which the safe loader refuses."""
-
-
-def _construct_ordered_dict(loader: yaml.SafeLoader, node: yaml.Node) -> dict[str, Any]:
-    if not isinstance(node, yaml.SequenceNode):
-        raise yaml.constructor.ConstructorError(
-            None, None, "expected the OrderedDict's [key, value] pairs", node.start_mark
-        )
-    (pairs,) = loader.construct_sequence(node, deep=True)  # apply:OrderedDict's one argument
-    return dict(pairs)
-
-
-def _construct_python_name(loader: yaml.SafeLoader, suffix: str, node: yaml.Node) -> Any:
-    try:
-        return import_class(suffix, "!!python/name")
-    except ValueError as error:  # reported with the file and line, as a YAML error is
-        raise yaml.constructor.ConstructorError(None, None, str(error), node.start_mark) from None
-
-
-_ConfigLoader.add_constructor(_ORDERED_DICT_TAG, _construct_ordered_dict)
-_ConfigLoader.add_multi_constructor(_PYTHON_NAME_TAG, _construct_python_name)
 
 
 def is_single_entry(entries: Any) -> bool:
@@ -133,7 +81,7 @@ def load_entries(algo: str, conf: str | Path | None = None) -> dict[str, dict[st
             ) from None
     with open(path) as stream:
         try:
-            entries = yaml.load(stream, Loader=_ConfigLoader)
+            entries = yaml.load(stream, Loader=ConfigLoader)
         except yaml.YAMLError as error:
             mark = getattr(error, "problem_mark", None)
             where = f"{path}:{mark.line + 1}" if mark is not None else str(path)
@@ -179,7 +127,7 @@ def _checked_entry(entry: Any, where: str) -> dict[str, Any]:
 def _check_run_env(config_path: Path, env_id: str) -> None:
     """Refuse a run's config.yml for another env than the one its ``args.yml`` records."""
     try:
-        recorded = yaml.load((config_path.parent / "args.yml").read_text(), Loader=_ConfigLoader)
+        recorded = yaml.load((config_path.parent / "args.yml").read_text(), Loader=ConfigLoader)
     except (OSError, yaml.YAMLError):
         return  # a config.yml on its own: nothing says which env it was for
     run_env = recorded.get("env") if isinstance(recorded, dict) else None

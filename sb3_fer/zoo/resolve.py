@@ -26,8 +26,8 @@ from sb3_fer.zoo.hyperparams import (
     load_hyperparams,
     parse_hyperparams,
     parse_override,
-    referenced_class,
 )
+from sb3_fer.zoo.references import referenced_class
 from sb3_fer.zoo.variants import get_variant
 
 

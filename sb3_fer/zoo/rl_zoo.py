@@ -19,7 +19,8 @@ from __future__ import annotations
 from typing import Any
 
 from sb3_fer.buffers import get_buffer_class
-from sb3_fer.zoo.hyperparams import SB3_FER_ONLY_KEYS, _evaluate, class_reference, load_entries
+from sb3_fer.zoo.hyperparams import SB3_FER_ONLY_KEYS, _evaluate, load_entries
+from sb3_fer.zoo.references import class_reference
 
 
 def rl_zoo_entry(entry: dict[str, Any], buffer: str | None = None) -> dict[str, Any]:
