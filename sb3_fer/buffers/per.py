@@ -114,8 +114,10 @@ class PERReplayBuffer(SumTreeReplayBuffer):
                 UserWarning,
                 stacklevel=2,
             )
+        # With beta 0 (LAP's) every weight is 1 whatever p_min is.
+        min_priority = self.tree.min if self._beta > 0.0 else 1.0
         weights, indices = _weights_and_ids(
-            leaves, priorities, self.tree.min, self._beta, self._row_version, self.tree.capacity, self.n_envs
+            leaves, priorities, min_priority, self._beta, self._row_version, self.tree.capacity, self.n_envs
         )
         return self._gather(leaves, weights, indices, env)
 
@@ -178,7 +180,8 @@ def _weights_and_ids(
     weights = np.empty((leaves.shape[0], 1), dtype=np.float32)
     ids = np.empty(leaves.shape[0], dtype=np.int64)
     for i in range(leaves.shape[0]):
-        weights[i, 0] = (priorities[i] / min_priority) ** -beta
+        # x ** -0.0 is 1 for every x: skip the pow (LAP's weights, 256 of them per batch).
+        weights[i, 0] = 1.0 if beta == 0.0 else (priorities[i] / min_priority) ** -beta
         ids[i] = row_version[leaves[i] // n_envs] * capacity + leaves[i]
     return weights, ids
 
