@@ -29,6 +29,13 @@ def test_priorities_follow_the_lap_rule_after_known_updates(counter_spaces):
     assert buffer.tree.get(np.array([4]))[0] == pytest.approx(buffer.max_priority)
 
 
+@pytest.mark.parametrize("key, value", [("beta0", 0.4), ("eps", 1e-6)])
+def test_per_arguments_lap_has_no_use_for_are_refused_by_name_and_value(counter_spaces, key, value):
+    obs_space, act_space = counter_spaces
+    with pytest.raises(TypeError, match=rf"takes no {key} \(got {key}={value!r}\)"):
+        LAPReplayBuffer(8, obs_space, act_space, **{key: value})
+
+
 def test_draws_are_proportional_to_the_priorities_and_carry_no_weights(counter_spaces):
     obs_space, act_space = counter_spaces
     buffer = LAPReplayBuffer(64, obs_space, act_space)

@@ -1,4 +1,4 @@
-"""DQN that knows prioritized buffers: IS-weighted Huber loss, priorities fed back, beta annealed."""
+"""DQN that knows prioritized buffers: IS-weighted (PER) or LAP's Huber loss, priorities fed back."""
 
 from __future__ import annotations
 
@@ -10,13 +10,15 @@ from sb3_fer.algorithms.replay_hooks import ReplayHooks
 
 
 class DQN(ReplayHooks, StockDQN):
-    """``stable_baselines3.DQN``; with a prioritized buffer its Huber loss is IS-weighted.
+    """``stable_baselines3.DQN``; with PER its Huber loss is IS-weighted, with LAP it is LAP's.
 
     With a ``PERReplayBuffer`` the per-sample Huber loss is weighted by the IS weights, ``|Q(s, a) - y|``
-    is fed back as the new priorities and ``beta`` anneals linearly to 1 over the run. With any other
-    buffer (FER, ERE and CER included: there is no Gaussian policy, so no KL term) ``train()`` does
-    exactly what stock DQN's does (tested bit for bit). ``n_steps > 1`` is handed to the package's
-    buffers. Same constructor as ``stable_baselines3.DQN``.
+    is fed back as the new priorities and ``beta`` anneals linearly to 1 over the run. With a
+    ``LAPReplayBuffer`` the Huber loss takes LAP's threshold ``min_priority``, unweighted, and
+    ``|Q(s, a) - y|`` is fed back (docs/algorithm.md 9). With any other buffer (FER, CUER, ERE and CER
+    included: there is no Gaussian policy, so no KL term) ``train()`` does exactly what stock DQN's
+    does (tested bit for bit). ``n_steps > 1`` is handed to the package's buffers. Same constructor as
+    ``stable_baselines3.DQN``.
     """
 
     def train(self, gradient_steps: int, batch_size: int = 100) -> None:

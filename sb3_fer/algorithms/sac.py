@@ -1,4 +1,4 @@
-"""SAC with the paper's extensions: FER's KL-distance policy term (eq. 18) and PER-weighted critics."""
+"""SAC with the paper's extensions: FER's KL-distance policy term (eq. 18), PER-weighted critics, LAP's loss."""
 
 from __future__ import annotations
 
@@ -20,7 +20,7 @@ from sb3_fer.sac_fer_options import SACFEROptions
 
 
 class SAC(ReplayHooks, StockSAC):
-    """``stable_baselines3.SAC`` that knows FER and PER buffers; with any other buffer it *is* stock SAC.
+    """``stable_baselines3.SAC`` that knows FER, PER and LAP buffers; with any other it *is* stock SAC.
 
     With a ``FERReplayBuffer`` it stores the actor's pre-tanh Gaussian for every collected transition
     and logs the KL diagnostics (``fer/kl_*``). By default that is all: FER's window alone, the
@@ -30,7 +30,10 @@ class SAC(ReplayHooks, StockSAC):
     buffer for the local window adjustment (eq. 17): the paper's method is ``kl_coef=1`` with
     ``d_kl_mid=1`` (``sb3_fer.zoo.variants.variant_kwargs("fer-paper")``).
     With a prioritized buffer (``PERReplayBuffer``) it weights the critic loss by the IS weights,
-    feeds ``mean_i |Q_i - y|`` back as priorities and anneals ``beta`` to 1 over the run.
+    feeds ``mean_i |Q_i - y|`` back as priorities and anneals ``beta`` to 1 over the run. With a
+    ``LAPReplayBuffer`` it takes LAP's Huber loss (halved, as SB3's SAC halves its squared loss), no
+    weights, and feeds back ``max_i |Q_i - y|`` (docs/algorithm.md 9). CUER, ERE, CER and ``tgeom``
+    need nothing from the algorithm: SAC's update stays stock's.
 
     Parameters
     ----------

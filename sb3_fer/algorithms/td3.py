@@ -11,12 +11,13 @@ from sb3_fer.algorithms.replay_hooks import ReplayHooks
 
 
 class TD3(ReplayHooks, StockTD3):
-    """``stable_baselines3.TD3``; with a prioritized buffer its critic loss is IS-weighted (docs/algorithm.md 7).
+    """``stable_baselines3.TD3``; with PER its critic loss is IS-weighted, with LAP it is LAP's (algorithm.md 7, 9).
 
     With a prioritized buffer (``PERReplayBuffer``) the critic loss is weighted per sample by the IS
     weights, ``mean_i |Q_i - y|`` is fed back as the new priorities, and ``beta`` anneals linearly to 1
-    over the run. With any other buffer, FER included, ``train()`` does exactly what stock TD3's does
-    (tested bit for bit). Same constructor.
+    over the run. With a ``LAPReplayBuffer`` it takes LAP's Huber loss instead, unweighted, and feeds
+    back ``max_i |Q_i - y|`` (docs/algorithm.md 9). With any other buffer, FER and CUER included,
+    ``train()`` does exactly what stock TD3's does (tested bit for bit). Same constructor.
     """
 
     def train(self, gradient_steps: int, batch_size: int = 100) -> None:

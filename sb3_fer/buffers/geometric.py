@@ -6,8 +6,9 @@ Invariants
   ``P(i) = 2 ** (k i) / sum_j 2 ** (k j)`` with ``k = alpha / buffer_size`` (SB3's ``buffer_size``:
   rows, ``buffer_size // n_envs`` of the constructor's argument): in ages ``a = n - 1 - i``
   (0 = newest), ``P(a)`` is proportional to ``2 ** (-k a)``, a geometric law truncated to ``a < n``.
-- The scale is the capacity, not the fill (as the authors' code): the newest row is ``2 ** alpha``
-  times as likely as the oldest only once the buffer is full, ``2 ** (alpha n / buffer_size)`` before.
+- The scale is the capacity, not the fill (as the authors' code): the newest row is
+  ``2 ** (k (n - 1)) = 2 ** (alpha (n - 1) / buffer_size)`` times as likely as the oldest, which is
+  ``2 ** alpha`` up to one row's ``2 ** k`` once the buffer is full.
 - A draw is ``floor(X)`` with ``X`` exponential of rate ``k ln 2`` truncated to ``[0, n)``, drawn by
   inverting its CDF: the floor of that continuous law is exactly the discrete one above, so one draw
   costs O(1) (no tree, no rejection, no O(n) probability vector).

@@ -47,7 +47,10 @@ class LAPReplayBuffer(PERReplayBuffer):
         check_buffer_arguments("LAPReplayBuffer", args, kwargs)
         for key in ("beta0", "eps"):
             if key in kwargs:
-                raise TypeError(f"LAPReplayBuffer takes no {key}: LAP uses no importance weights nor eps")
+                raise TypeError(
+                    f"LAPReplayBuffer takes no {key} (got {key}={kwargs[key]!r}): "
+                    "LAP uses no importance weights nor eps"
+                )
         self.min_priority = check_number("min_priority", min_priority, 0.0, low_inclusive=False)
         super().__init__(*args, alpha=alpha, beta0=0.0, **kwargs)
         self.td_floor = self.min_priority
