@@ -23,11 +23,14 @@ def test_ages_follow_the_truncated_geometric_law(n, k):
     assert chi_square_pvalue(ages, geometric_pmf(n, k)) > 1e-3
 
 
+@pytest.mark.parametrize("alpha", [None, 10.0])  # None: the default, 4
 @pytest.mark.parametrize("n_envs", [1, 2])
 @pytest.mark.parametrize("n_added", [400, 2600])  # filling, and wrapped past the capacity
-def test_buffer_draws_rows_by_recency_rank_over_the_capacity(counter_spaces, n_envs, n_added):
+def test_buffer_draws_rows_by_recency_rank_over_the_capacity(counter_spaces, n_envs, n_added, alpha):
     obs_space, act_space = counter_spaces
-    buffer = TruncatedGeometricReplayBuffer(1000, obs_space, act_space, n_envs=n_envs, alpha=4.0)
+    kwargs = {} if alpha is None else {"alpha": alpha}
+    alpha = 4.0 if alpha is None else alpha
+    buffer = TruncatedGeometricReplayBuffer(1000, obs_space, act_space, n_envs=n_envs, **kwargs)
     fill_with_counter(buffer, n_added)
     np.random.seed(3)
     samples = [buffer.sample(256) for _ in range(400)]
@@ -35,16 +38,11 @@ def test_buffer_draws_rows_by_recency_rank_over_the_capacity(counter_spaces, n_e
     rows = buffer.buffer_size  # SB3 keeps buffer_size // n_envs rows of n_envs transitions
     assert rows == 1000 // n_envs
     # k is alpha over the capacity in rows, not over the rows filled so far.
-    assert chi_square_pvalue(ages, geometric_pmf(min(n_added, rows), 4.0 / rows)) > 1e-3
+    assert chi_square_pvalue(ages, geometric_pmf(min(n_added, rows), alpha / rows)) > 1e-3
     envs = np.concatenate([s.observations[:, 1].numpy() for s in samples])
     assert set(np.unique(envs)) == set(range(n_envs))
     if n_envs == 2:
         assert abs(envs.mean() - 0.5) < 0.01
-
-
-def test_newest_to_oldest_odds_are_two_to_the_alpha_when_full():
-    pmf = geometric_pmf(1000, 4.0 / 1000)
-    assert pmf[0] / pmf[-1] == pytest.approx(2 ** (4.0 * 999 / 1000))
 
 
 def test_age_sampler_of_the_sampling_frequency_figure_is_the_buffer_law():

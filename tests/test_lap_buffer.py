@@ -10,18 +10,23 @@ from sb3_fer.algorithms.prioritized import lap_critic_loss
 from tests.helpers import chi_square_pvalue, fill_with_counter
 
 
-def test_priorities_follow_the_lap_rule_after_known_updates(counter_spaces):
+@pytest.mark.parametrize("alpha, min_priority", [(None, None), (0.6, 0.01)])  # the defaults; the authors' DQN
+def test_priorities_follow_the_lap_rule_after_known_updates(counter_spaces, alpha, min_priority):
     obs_space, act_space = counter_spaces
-    buffer = LAPReplayBuffer(8, obs_space, act_space)
+    kwargs = {} if alpha is None else {"alpha": alpha, "min_priority": min_priority}
+    alpha, min_priority = (0.4, 1.0) if alpha is None else (alpha, min_priority)
+    buffer = LAPReplayBuffer(8, obs_space, act_space, **kwargs)
     buffer.priorities_fed_back = True  # this test feeds them back itself
     fill_with_counter(buffer, 4)
     np.random.seed(0)
     ids = buffer.sample(4).indices
+    ids = np.append(ids, ids[0])  # the first id again, with another TD error: its last update wins
     leaves = ids % buffer.tree.capacity
-    td = np.array([0.5, 2.0, -3.0, 1.0])
+    td = np.array([0.5, 2.0, -3.0, 0.001, 4.0])
     buffer.update_priorities(ids, td)
-    expected = np.maximum(np.abs(td), 1.0) ** 0.4  # written out: |delta| floored at 1, then ** alpha
-    last = {leaf: value for leaf, value in zip(leaves, expected)}  # a repeated id: its last update wins
+    expected = np.maximum(np.abs(td), min_priority) ** alpha  # written out: |delta| floored, then ** alpha
+    last = {leaf: value for leaf, value in zip(leaves, expected)}
+    assert expected[-1] != expected[0]  # so the tree shows which of the two updates won
     for leaf, value in last.items():
         assert buffer.tree.get(np.array([leaf]))[0] == pytest.approx(value, rel=1e-12)
     assert buffer.max_priority == pytest.approx(max(last.values()))
@@ -70,6 +75,50 @@ def test_lap_loss_is_huber_with_the_min_priority_threshold_and_feeds_back_the_la
     assert td.tolist() == pytest.approx([0.3, 2.0, 4.0])
     loss.backward()  # the authors' gradients: x below the threshold, sign(x) above, per critic / batch
     assert q1.grad[:, 0].tolist() == pytest.approx([-0.2 / 3, 1 / 3, 1 / 3])
+
+
+def lap_loss_by_hand(q_columns, y, k):
+    """sum over critics of the batch mean of 0.5 x^2 (|x| < k) or k (|x| - k / 2), x = Q - y; max |x|."""
+    x = np.asarray(q_columns, dtype=np.float64) - np.asarray(y, dtype=np.float64)  # (critics, batch)
+    per_sample = np.where(np.abs(x) < k, 0.5 * x * x, k * (np.abs(x) - k / 2))
+    return per_sample.mean(axis=1).sum(), np.abs(x).max(axis=0)
+
+
+def test_lap_loss_takes_the_threshold_it_is_given():
+    q1 = th.tensor([[0.0], [1.0], [5.0]], requires_grad=True)
+    y = th.tensor([[0.2], [0.0], [1.0]])
+    loss, td = lap_critic_loss([q1], y, min_priority=0.5)
+    by_hand, td_by_hand = lap_loss_by_hand([[0.0, 1.0, 5.0]], [0.2, 0.0, 1.0], 0.5)
+    assert loss.item() == pytest.approx(by_hand) and td.tolist() == pytest.approx(td_by_hand.tolist())
+    loss.backward()  # x below k, k sign(x) above, over the batch
+    assert q1.grad[:, 0].tolist() == pytest.approx([-0.2 / 3, 0.5 / 3, 0.5 / 3])
+
+
+@pytest.mark.parametrize("algo", ["TD3", "DDPG", "SAC", "DQN"])
+def test_sb3_fer_algorithms_take_lap_loss_with_the_buffer_threshold(algo):
+    env = "CartPole-v1" if algo == "DQN" else "Pendulum-v1"
+    model = getattr(sb3_fer, algo)(
+        "MlpPolicy", env, buffer_size=100, policy_kwargs={"net_arch": [8]}, seed=0,
+        replay_buffer_class=LAPReplayBuffer, replay_buffer_kwargs={"min_priority": 0.5},
+    )  # fmt: skip
+    columns = [[0.0, 1.0, 5.0], [0.5, -2.0, 4.0]][: 1 if algo in ("DQN", "DDPG") else 2]
+    current = [th.tensor(column).reshape(-1, 1) for column in columns]
+    y = th.tensor([[0.2], [0.0], [1.0]])
+    loss, td = model._critic_loss(current, y, replay_data=None)  # LAP's batch carries no weights to use
+    by_hand, td_by_hand = lap_loss_by_hand(columns, [0.2, 0.0, 1.0], 0.5)
+    assert loss.item() == pytest.approx(by_hand) and td.tolist() == pytest.approx(td_by_hand.tolist())
+
+
+def test_stock_sb3_samples_lap_and_warns_once_without_mentioning_weights():
+    from stable_baselines3 import TD3
+
+    model = TD3("MlpPolicy", "Pendulum-v1", learning_starts=50, batch_size=16, buffer_size=300, seed=0,
+                policy_kwargs={"net_arch": [8]}, replay_buffer_class=LAPReplayBuffer)  # fmt: skip
+    with pytest.warns(UserWarning, match="LAPReplayBuffer is sampled, but nothing has called") as caught:
+        model.learn(120)
+    ours = [w for w in caught if "not prioritized replay" in str(w.message)]
+    assert len(ours) == 1 and "IS weights" not in str(ours[0].message)
+    assert not model.replay_buffer.priorities_fed_back and model.replay_buffer.pos == 120
 
 
 @pytest.mark.parametrize("algo", ["TD3", "SAC", "DQN"])

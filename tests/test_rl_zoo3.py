@@ -1,6 +1,7 @@
-"""rl_zoo3 itself trains with every buffer through the ``-conf sb3_fer.zoo.<algo>[_<buffer>]`` modules, and
-the round trip works: ``rl_zoo3.enjoy`` replays rl_zoo3's and ``sb3-fer train``'s runs with their
-VecNormalize statistics, a run's config.yml is a ``-conf`` again, and a failed run leaves no folder."""
+"""rl_zoo3 itself trains through the ``-conf sb3_fer.zoo.<algo>[_<buffer>]`` modules (FER, PER and ERE here;
+tests/test_zoo.py builds every module's entries with stock SB3), and the round trip works: ``rl_zoo3.enjoy``
+replays rl_zoo3's and ``sb3-fer train``'s runs with their VecNormalize statistics, a run's config.yml is a
+``-conf`` again, and a failed run leaves no folder."""
 
 import os
 import pickle

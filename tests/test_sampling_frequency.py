@@ -85,3 +85,28 @@ def test_the_prioritized_figure_samplers_are_the_buffers_fed_exponential_td_erro
     simulated = simulate_draw_counts(AGE_SAMPLERS[name](capacity=n_rows), n_rows, batch, seed=3)
     assert np.array_equal(counts, simulated)
     assert buffer.max_priority > 1.0  # the TD errors did move the priorities
+
+
+def test_cli_sizes_every_extra_sampler_to_the_simulated_buffer(tmp_path, monkeypatch, capsys):
+    """tgeom's scale, the trees of CUER, PER and LAP and ERE's schedule are the N rows drawn, not a default."""
+    from sb3_fer.cli.main import main
+    from sb3_fer.diagnostics import AGE_SAMPLERS
+
+    names = ["ere", "cer", "per", "lap", "cuer", "tgeom"]
+    made = {}
+
+    def recording(name, factory):
+        def make(**kwargs):
+            made[name] = kwargs
+            return factory(**kwargs)
+
+        return make
+
+    for name in names:
+        monkeypatch.setitem(AGE_SAMPLERS, name, recording(name, AGE_SAMPLERS[name]))
+    out = tmp_path / "freq.png"
+    assert main(["sampling-frequency", "-N", "300", "--beta1", "0.3", "--samplers", *names, "-o", str(out)]) == 0
+    sized = {"capacity": 300}
+    assert made == {"ere": {"n_insertions": 300}, "cer": {}, "per": sized, "lap": sized, "cuer": sized, "tgeom": sized}
+    printed = capsys.readouterr().out
+    assert all(f"\n{name} " in printed for name in names) and out.stat().st_size > 10_000

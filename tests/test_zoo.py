@@ -7,7 +7,7 @@ import stable_baselines3
 from stable_baselines3.common.buffers import ReplayBuffer
 
 from sb3_fer.algorithms import ALGOS
-from sb3_fer.buffers import get_buffer_class
+from sb3_fer.buffers import buffer_names, get_buffer_class
 from sb3_fer.zoo import SB3_FER_ONLY_KEYS, load_entries, load_hyperparams, parse_hyperparams, parse_override
 from sb3_fer.zoo.builder import build_model, make_env
 from sb3_fer.zoo.references import referenced_class
@@ -19,6 +19,9 @@ SMALL_ENV = {"sac": "Pendulum-v1", "td3": "Pendulum-v1", "ddpg": "Pendulum-v1", 
 ENTRIES = [(algo, env_id) for algo in sorted(ALGOS) for env_id in load_entries(algo)]
 # What rl_zoo3 consumes itself rather than passing to the algorithm's constructor.
 ZOO_RUN_KEYS = {"n_timesteps", "policy", "n_envs", "normalize", "noise_type", "noise_std", "env_wrapper", "frame_stack"}
+# The buffers with a module sb3_fer.zoo.<algo>_<buffer> of their own (FER is the files' own buffer).
+SWITCHED = [name for name in buffer_names() if name not in ("uniform", "fer")]
+BUFFER_KEYS = ("replay_buffer_class", "replay_buffer_kwargs")
 
 
 @pytest.mark.parametrize("algo", sorted(ALGOS))
@@ -64,10 +67,28 @@ def test_rl_zoo_module_is_the_yaml_with_objects_and_class_references(algo):
         assert zoo == expected, env_id
 
 
+@pytest.mark.parametrize("buffer", SWITCHED)
 @pytest.mark.parametrize("algo", sorted(ALGOS))
-def test_stock_sb3_accepts_the_rl_zoo_entry(algo):
+def test_each_buffer_module_is_the_entries_switched_to_that_buffer(algo, buffer):
+    default = importlib.import_module(f"sb3_fer.zoo.{algo}").hyperparams
+    switched = importlib.import_module(f"sb3_fer.zoo.{algo}_{buffer}").hyperparams
+    assert switched.keys() == default.keys()
+    for env_id, entry in switched.items():
+        assert referenced_class(entry["replay_buffer_class"], "replay_buffer_class") is get_buffer_class(buffer)
+        assert {k: v for k, v in entry.items() if k not in BUFFER_KEYS} == {
+            k: v for k, v in default[env_id].items() if k not in BUFFER_KEYS
+        }
+        # The entry's own buffer kwargs are FER's: the buffer gets its defaults, and ERE its run length.
+        run_length = {"anneal_timesteps": int(float(entry["n_timesteps"]))} if buffer == "ere" else None
+        assert entry.get("replay_buffer_kwargs") == run_length, env_id
+
+
+@pytest.mark.parametrize("buffer", [None, *SWITCHED])
+@pytest.mark.parametrize("algo", sorted(ALGOS))
+def test_stock_sb3_accepts_the_rl_zoo_entry(algo, buffer):
     """rl_zoo3 passes the entry, less its run keys, to stock SB3: no sb3-fer-only argument may remain."""
-    entry = importlib.import_module(f"sb3_fer.zoo.{algo}").hyperparams[SMALL_ENV[algo]]
+    module = f"sb3_fer.zoo.{algo}" if buffer is None else f"sb3_fer.zoo.{algo}_{buffer}"
+    entry = importlib.import_module(module).hyperparams[SMALL_ENV[algo]]
     kwargs = {k: v for k, v in entry.items() if k not in ZOO_RUN_KEYS}
     kwargs.update(buffer_size=1000, replay_buffer_class=referenced_class(entry["replay_buffer_class"], "buffer"))
     model = getattr(stable_baselines3, algo.upper())(entry["policy"], SMALL_ENV[algo], device="cpu", **kwargs)

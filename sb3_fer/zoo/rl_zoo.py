@@ -11,7 +11,8 @@ of eq. 18.
 
 The modules ``sb3_fer.zoo.<algo>_<buffer>`` (``sac_per``, ``td3_ere``, ``ddpg_cer``, ...) are the same
 entries switched to another buffer, with that buffer's default arguments, as ``--buffer`` does for
-``sb3-fer train``. Stock SB3 algorithms cannot feed PER's priorities back: PER warns once then.
+``sb3-fer train``. Stock SB3 algorithms cannot feed PER's or LAP's priorities back (nor take LAP's
+loss): those buffers warn once then.
 """
 
 from __future__ import annotations
