@@ -153,6 +153,12 @@ def render_markdown(
         | {f"{ci} ": _interval(r.speed_up_low, r.speed_up_high)}
         for r in report.efficiency.itertuples()
     ]
+    pairwise_rows = [
+        {"env": r.env, "method": r.method, "seed pairs won": f"{r.pairs_won:g} / {r.pairs}", "P": _number(r.P, 3)}
+        | {f"p (above {config.baseline})": _number(r.p_above, 3), f"p (below {config.baseline})": _number(r.p_below, 3)}
+        | {"test": r.test}
+        for r in report.pairwise.itertuples()
+    ]
     norm_rows = [
         {"env": r.env, "low": f"{r.low:.2f}", "high": f"{r.high:.2f}", "source": r.source}
         for r in report.normalization.itertuples()
@@ -218,6 +224,11 @@ def render_markdown(
         markdown_table(final_rows),
         "## Sample efficiency (common grid)\n",
         markdown_table(efficiency_rows),
+        f"## Per-env comparison with {config.baseline} (final return)\n",
+        f"Seed pairs (method seed, {config.baseline} seed) the method wins on its env (ties count ½), P = won / "
+        "pairs, and the one-sided Mann-Whitney p-values of 'method above' and 'method below' the baseline "
+        "(exact unless finals tie). With 3 seeds against 3, all 9 pairs won gives p = 0.05, the least it allows.\n",
+        markdown_table(pairwise_rows) if pairwise_rows else "_(no method has a baseline on its env)_\n",
         "## Aggregate across envs\n",
         "Each algo's methods are aggregated over the envs that have all of them: "
         + ("; ".join(f"{algo}: {', '.join(envs)}" for algo, envs in report.aggregate_envs.items()) or "none")
@@ -226,6 +237,6 @@ def render_markdown(
         markdown_table(aggregate_rows),
         "## Notes\n",
         "\n".join(f"- {note}" for note in report.notes) + "\n" if report.notes else "_(none)_\n",
-        "Machine-readable tables: runs.csv, final_returns.csv, sample_efficiency.csv, aggregate.csv.\n",
+        "Machine-readable tables: runs.csv, final_returns.csv, sample_efficiency.csv, pairwise.csv, aggregate.csv.\n",
     ]
     return "\n".join(parts)

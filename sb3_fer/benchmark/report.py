@@ -36,6 +36,8 @@ A *run* is ``(env, algo, buffer, seed)``; a *method* is ``algo/buffer``. Definit
   improvement over the same algo's uniform baseline, with stratified percentile bootstrap 95% intervals
   (see :mod:`sb3_fer.benchmark.aggregate` and :mod:`sb3_fer.benchmark.statistics`). All intervals are
   percentile bootstraps over seeds.
+* **Per-env comparison** with the baseline: seed pairs won and one-sided Mann-Whitney p-values
+  (:mod:`sb3_fer.benchmark.pairwise`).
 """
 
 from __future__ import annotations
@@ -50,6 +52,7 @@ import pandas as pd
 from sb3_fer.benchmark import efficiency as eff
 from sb3_fer.benchmark import statistics as st
 from sb3_fer.benchmark.aggregate import aggregate_scores
+from sb3_fer.benchmark.pairwise import pairwise_table
 from sb3_fer.benchmark.results import untrained_warnings
 from sb3_fer.benchmark.schema import ROW_KEY, RUN_KEY, ResultsError, RunLabels
 
@@ -124,6 +127,8 @@ class Report:
     normalization: pd.DataFrame
     aggregate: pd.DataFrame
     aggregate_envs: dict[str, list[str]]
+    pairwise: pd.DataFrame
+    """Per env, seed pairs each method wins against its algo's baseline (:mod:`sb3_fer.benchmark.pairwise`)."""
     notes: list[str]
     common_steps: dict[str, np.ndarray]
     warnings: list[str] = field(default_factory=list)
@@ -303,6 +308,7 @@ def build_report(
         normalization=normalization,
         aggregate=aggregate,
         aggregate_envs=aggregate_envs,
+        pairwise=pairwise_table(runs, methods, config.baseline),
         notes=notes,
         common_steps=common_steps,
         warnings=untrained_warnings(runs, common_steps, learning_starts or {}),

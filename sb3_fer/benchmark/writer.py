@@ -71,6 +71,7 @@ def write_report(
     report.final.to_csv(out_dir / "final_returns.csv", index=False)
     report.efficiency.to_csv(out_dir / "sample_efficiency.csv", index=False)
     report.aggregate.to_csv(out_dir / "aggregate.csv", index=False)
+    report.pairwise.to_csv(out_dir / "pairwise.csv", index=False)
     markdown = render_markdown(report, figures, settings)
     diagnostics = load_diagnostics(directories)
     methods = method_order(report.results["method"], report.config.baseline)

@@ -1,0 +1,71 @@
+"""Per-env comparison of each method with its algo's baseline: seed pairs won and one-sided Mann-Whitney tests.
+
+The aggregate P(X > Y) (:mod:`sb3_fer.benchmark.aggregate`) averages over envs; a claim about one env
+rests on that env's runs alone. With ``n`` seeds of X against ``m`` of the baseline Y there are
+``n m`` seed pairs; X *wins* a pair when its final return is higher (a tie counts one half), and the
+count is the Mann-Whitney ``U`` of X. Its one-sided p-values test "X above Y" and "X below Y": exact
+(the distribution of ``U`` over all ``C(n + m, n)`` rank assignments) when no two finals tie, else
+scipy's normal approximation with tie correction. With 3 seeds against 3, winning all 9 pairs gives
+``p = 1 / 20 = 0.05``, the least that design allows; 21 of 25 with 5 against 5 gives ``p = 0.048``.
+
+Invariants
+----------
+- One row per (env, method) with a final return on both sides, the baseline itself excluded;
+  ``pairs_won + pairs_lost = n m`` with ties split evenly, and ``P = pairs_won / (n m)``.
+- ``p_above`` and ``p_below`` are computed by the same test, so with an exact test they sum to
+  ``1 + P(U = u)``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+import pandas as pd
+from scipy import stats
+
+COLUMNS = ("env", "method", "baseline", "n", "m", "pairs_won", "pairs", "P", "p_above", "p_below", "test")
+
+
+def _one_sided(x: np.ndarray, y: np.ndarray, alternative: str, exact: bool) -> float:
+    method = "exact" if exact else "asymptotic"
+    return float(stats.mannwhitneyu(x, y, alternative=alternative, method=method).pvalue)
+
+
+def pairwise_table(runs: pd.DataFrame, methods: Sequence[str], baseline: str) -> pd.DataFrame:
+    """Seed pairs won and one-sided Mann-Whitney p-values of every method against its algo's baseline, per env.
+
+    Parameters
+    ----------
+    runs : pd.DataFrame
+        One row per run with ``env``, ``method`` (``algo/buffer``) and ``final``; runs with a ``nan``
+        final (an env without a common grid) are left out.
+    methods : sequence of str
+        Methods in report order.
+    baseline : str
+        Buffer name of the baseline within each algo.
+
+    Returns
+    -------
+    pd.DataFrame
+        Columns :data:`COLUMNS`; empty when no method has a baseline to compare with.
+    """
+    rows = []
+    scored = runs[runs["final"].notna()]
+    for env in sorted(scored["env"].unique()):
+        env_runs = scored[scored["env"] == env]
+        finals = {method: env_runs.loc[env_runs["method"] == method, "final"].to_numpy() for method in methods}
+        for method in methods:
+            base = f"{method.split('/', 1)[0]}/{baseline}"
+            x, y = finals[method], finals.get(base, np.empty(0))
+            if method == base or not x.size or not y.size:
+                continue
+            exact = np.unique(np.concatenate([x, y])).size == x.size + y.size
+            won = float(stats.mannwhitneyu(x, y, alternative="greater", method="asymptotic").statistic)
+            rows.append(
+                {"env": env, "method": method, "baseline": base, "n": x.size, "m": y.size}
+                | {"pairs_won": won, "pairs": x.size * y.size, "P": won / (x.size * y.size)}
+                | {"p_above": _one_sided(x, y, "greater", exact), "p_below": _one_sided(x, y, "less", exact)}
+                | {"test": "exact" if exact else "normal approximation (ties)"}
+            )
+    return pd.DataFrame(rows, columns=list(COLUMNS))
