@@ -227,7 +227,8 @@ def render_markdown(
         f"## Per-env comparison with {config.baseline} (final return)\n",
         f"Seed pairs (method seed, {config.baseline} seed) the method wins on its env (ties count ½), P = won / "
         "pairs, and the one-sided Mann-Whitney p-values of 'method above' and 'method below' the baseline "
-        "(exact unless finals tie). With 3 seeds against 3, all 9 pairs won gives p = 0.05, the least it allows.\n",
+        "(exact, ties included, up to 200,000 splits of the pooled finals). n seeds against m allow p = "
+        "1 / C(n + m, n) at best: 0.05 for 3 against 3.\n",
         markdown_table(pairwise_rows) if pairwise_rows else "_(no method has a baseline on its env)_\n",
         "## Aggregate across envs\n",
         "Each algo's methods are aggregated over the envs that have all of them: "
