@@ -304,7 +304,7 @@ def test_train_rerun_resumes_the_unfinished_run_to_the_same_model(tmp_path, caps
     assert all(th.equal(ours[name], theirs[name]) for name in theirs)
 
 
-def test_sigterm_to_a_parallel_bench_reaches_every_run_and_starts_no_queued_one(tmp_path):
+def test_sigterm_to_a_parallel_bench_reaches_every_run_and_starts_no_queued_one(tmp_path, capsys):
     def argv(out):
         return [*bench_argv("pendulum-sac-two-buffers", out), "--seeds", "2", "--jobs", "2"]
 
@@ -322,6 +322,19 @@ def test_sigterm_to_a_parallel_bench_reaches_every_run_and_starts_no_queued_one(
     runs = {"Pendulum-v1__sac__uniform__seed0", "Pendulum-v1__sac__fer__seed0"}
     assert cut | {p.stem for p in (out / "runs").glob("*.json")} == runs and cut
     assert {row["seed"] for row in read_csv(out / "results.csv")} == {"0"}
+    # --status says what the rerun will do, run by run, and writes nothing.
+    before = {path: path.read_bytes() for path in out.rglob("*") if path.is_file()}
+    capsys.readouterr()
+    assert main([*argv(out), "--status"]) == 0
+    lines = dict(line.split(maxsplit=1) for line in capsys.readouterr().out.splitlines()[:-1])
+    for run in runs:
+        if run in cut:
+            ((step, _),) = list_checkpoints(out / "checkpoints" / run)
+            assert lines[run].startswith(f"resumable    resumes at step {step} "), lines[run]
+        else:
+            assert lines[run].startswith("finished     final return "), lines[run]
+    assert [lines[run] for run in sorted(lines) if "seed1" in run] == ["not started"] * 2
+    assert {path: path.read_bytes() for path in out.rglob("*") if path.is_file()} == before
     assert main(argv(out)) == 0
     assert sorted_rows(out / "results.csv") == sorted_rows(reference / "results.csv")
     assert sorted_rows(out / "diagnostics.csv", ()) == sorted_rows(reference / "diagnostics.csv", ())

@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import argparse
 import sys
+from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from sb3_fer.cli.common import (
     add_algo_argument,
@@ -17,6 +19,9 @@ from sb3_fer.cli.common import (
     check_output_dir,
 )
 from sb3_fer.cli.errors import UserError
+
+if TYPE_CHECKING:
+    from sb3_fer.benchmark.spec import RunSpec
 
 
 def _shard(text: str) -> tuple[int, int]:
@@ -94,7 +99,29 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         parser, "into DIR/checkpoints/, so that a rerun resumes a cut run exactly; 0 turns checkpoints off"
     )
     parser.add_argument("--shard", type=_shard, default=(0, 1), help="run only shard i of n (0-based), e.g. 0/2")
+    parser.add_argument(
+        "--status",
+        action="store_true",
+        help="print where each run of the grid stands in DIR (finished, resumable from a checkpoint, to restart, "
+        "not started) and exit without training; safe beside a bench writing DIR",
+    )
     parser.set_defaults(func=run)
+
+
+def print_status(specs: Sequence[RunSpec], out_dir: Path) -> None:
+    """One line per run of the grid, then the counts (``sb3_fer.benchmark.status``)."""
+    from sb3_fer.benchmark.status import FINISHED, RESUMABLE, grid_status
+
+    statuses = grid_status(specs, out_dir)
+    width = max((len(status.run_id) for status in statuses), default=0)
+    for status in statuses:
+        detail = {
+            FINISHED: "" if status.final_return is None else f"final return {status.final_return:.1f}",
+            RESUMABLE: f"resumes at step {status.resume_step} (evaluated to {status.last_step})",
+        }.get(status.state, "" if status.last_step is None else f"evaluated to {status.last_step}, no checkpoint")
+        print(f"{status.run_id:<{width}}  {status.state:<11}  {detail}".rstrip())
+    counts = {state: sum(s.state == state for s in statuses) for state in dict.fromkeys(s.state for s in statuses)}
+    print(f"{out_dir}: {len(statuses)} runs; " + ", ".join(f"{n} {state}" for state, n in counts.items()))
 
 
 def resolve_grid_flags(args: argparse.Namespace) -> None:
@@ -184,6 +211,9 @@ def run(args: argparse.Namespace) -> int:
         args.shard,
         args.hyperparams,
     )
+    if args.status:
+        print_status(specs, args.output)
+        return 0
     try:  # run_benchmark resolves (and so validates) every run's entry before any trains
         summaries = run_benchmark(
             specs, args.output, args.jobs, args.discard_mismatched, checkpoint_freq=args.checkpoint_freq, ray=ray

@@ -1,0 +1,40 @@
+"""``sb3-fer bench --status`` on directories written by hand: each state, and rows being appended."""
+
+import json
+
+from sb3_fer.benchmark.runner import plan_runs
+from sb3_fer.benchmark.status import FINISHED, NOT_STARTED, RESTART, grid_status
+from sb3_fer.cli.main import main
+
+HEADER = "env,algo,buffer,seed,step,return,wall\n"
+
+
+def specs():
+    return plan_runs("sac", ["Pendulum-v1"], ["uniform", "fer"], 2, 1000, 500)
+
+
+def test_finished_to_restart_and_not_started(tmp_path):
+    (tmp_path / "runs").mkdir()
+    finished = "Pendulum-v1__sac__uniform__seed0"
+    (tmp_path / "runs" / f"{finished}.json").write_text(json.dumps({"run_id": finished, "final_return": -150.25}))
+    (tmp_path / "results.csv").write_text(
+        HEADER
+        + "".join(f"Pendulum-v1,sac,uniform,0,{step},-150.0,1.0\n" for step in (0, 500, 1000))
+        + "Pendulum-v1,sac,fer,0,0,-1200.0,0.5\nPendulum-v1,sac,fer,0,500,-900.0,1.0\n"
+        + "Pendulum-v1,sac,uniform,1,x,-1.0,1.0\n"  # a malformed step: not a row of that run
+        + "Pendulum-v1,sac,fer,1,0,-1200.0,0.5"  # being appended: no newline yet
+    )
+    got = {status.run_id: status for status in grid_status(specs(), tmp_path)}
+    assert [status.state for status in got.values()] == [FINISHED, RESTART, NOT_STARTED, NOT_STARTED]
+    assert (got[finished].final_return, got[finished].last_step) == (-150.25, 1000)
+    assert got["Pendulum-v1__sac__fer__seed0"].last_step == 500
+    assert got["Pendulum-v1__sac__fer__seed1"].last_step is None
+
+
+def test_a_directory_that_does_not_exist_is_all_not_started(tmp_path, capsys):
+    assert {status.state for status in grid_status(specs(), tmp_path / "missing")} == {NOT_STARTED}
+    argv = ["bench", "--env", "Pendulum-v1", "--buffers", "uniform", "fer", "--seeds", "2", "-n", "1000"]
+    assert main([*argv, "--eval-freq", "500", "-o", str(tmp_path / "missing"), "--status"]) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert out[-1] == f"{tmp_path / 'missing'}: 4 runs; 4 not started"
+    assert not (tmp_path / "missing").exists()
