@@ -1,8 +1,8 @@
 """Stage (git index only) a results directory's finished runs while others are still being written.
 
 A grid's ``results.csv`` and ``diagnostics.csv`` hold the rows of runs in progress beside those of
-finished ones. This stages, for each file, exactly its header and the rows of finished runs
-(``runs/<run>.json`` exists), byte for byte as they are on disk, plus the ``runs/`` summaries; the
+finished ones. This stages, for each file, exactly its header and the complete rows of finished runs
+(``runs/<run>.json`` exists), byte for byte as they are on disk, plus those runs' summaries; the
 working tree is not touched, so the bench writing the directory goes on undisturbed. Commit what it
 staged with ``git commit``.
 
@@ -15,19 +15,18 @@ import argparse
 import subprocess
 from pathlib import Path
 
-from sb3_fer.benchmark.schema import CSV_COLUMNS, RUN_KEY, finished_run_ids, run_id
+from sb3_fer.benchmark.schema import CSV_COLUMNS, RUN_KEY, finished_run_ids, run_id, summary_path
 
 
-def finished_rows(path: Path, finished: set[str]) -> tuple[bytes, int, int]:
-    """The header and the finished runs' lines of one CSV file, as bytes; and the counts of rows kept and all."""
-    lines = path.read_bytes().splitlines(keepends=True)
-    header = lines[0].decode().rstrip("\r\n").split(",")
+def finished_rows(path: Path, finished: set[str]) -> tuple[bytes, int, int] | None:
+    """The header and the finished runs' lines of one CSV file, as bytes, and the counts of rows kept and of
+    complete rows; ``None`` while the file has no complete header yet (the bench is creating it)."""
+    lines = [line for line in path.read_bytes().splitlines(keepends=True) if line.endswith(b"\n")]
+    header = lines[0].decode().rstrip("\r\n").split(",") if lines else []
+    if not set(RUN_KEY) <= set(header):
+        return None
     index = [header.index(key) for key in RUN_KEY]
-    kept = [
-        line
-        for line in lines[1:]
-        if line.endswith(b"\n") and run_id(*(line.decode().split(",")[i] for i in index)) in finished
-    ]
+    kept = [line for line in lines[1:] if run_id(*(line.decode().split(",")[i] for i in index)) in finished]
     return b"".join([lines[0], *kept]), len(kept), len(lines) - 1
 
 
@@ -37,13 +36,21 @@ def stage(directory: Path) -> None:
         path = directory / name
         if not path.exists():
             continue
-        content, kept, total = finished_rows(path, finished)
+        rows = finished_rows(path, finished)
+        if rows is None:
+            print(f"{path}: no complete header yet, not staged")
+            continue
+        content, kept, total = rows
         blob = subprocess.run(
             ["git", "hash-object", "-w", "--stdin"], input=content, capture_output=True, check=True
         ).stdout.decode()
         subprocess.run(["git", "update-index", "--add", "--cacheinfo", f"100644,{blob.strip()},{path}"], check=True)
         print(f"{path}: staged {kept} of {total} rows")
-    subprocess.run(["git", "add", str(directory / "runs")], check=True)
+    # The summaries of the runs whose rows were staged, by name: not one that finished meanwhile, nor a
+    # summary being written (runs/.<run>.json.tmp<pid>).
+    summaries = [str(summary_path(directory, run)) for run in sorted(finished)]
+    if summaries:
+        subprocess.run(["git", "add", "--", *summaries], check=True)
     print(f"{directory}: {len(finished)} finished runs staged")
 
 

@@ -10,6 +10,7 @@ import json
 import os
 import pickle
 import random
+import re
 import shutil
 import signal
 import subprocess
@@ -322,19 +323,27 @@ def test_sigterm_to_a_parallel_bench_reaches_every_run_and_starts_no_queued_one(
     runs = {"Pendulum-v1__sac__uniform__seed0", "Pendulum-v1__sac__fer__seed0"}
     assert cut | {p.stem for p in (out / "runs").glob("*.json")} == runs and cut
     assert {row["seed"] for row in read_csv(out / "results.csv")} == {"0"}
-    # --status says what the rerun will do, run by run, and writes nothing.
-    before = {path: path.read_bytes() for path in out.rglob("*") if path.is_file()}
-    capsys.readouterr()
-    assert main([*argv(out), "--status"]) == 0
-    lines = dict(line.split(maxsplit=1) for line in capsys.readouterr().out.splitlines()[:-1])
+
+    # --status says what the rerun will do, run by run, and writes nothing (not even the lock's mtime).
+    def tree():
+        return {p: (p.stat().st_mtime_ns, p.is_file() and p.read_bytes()) for p in out.rglob("*")}
+
+    def status_lines(*flags):
+        capsys.readouterr()
+        assert main([*argv(out), "--status", *flags]) == 0
+        return dict(line.split(maxsplit=1) for line in capsys.readouterr().out.splitlines()[:-1])
+
+    before = tree()
+    lines, restart = status_lines(), status_lines("--checkpoint-freq", "0")
     for run in runs:
         if run in cut:
             ((step, _),) = list_checkpoints(out / "checkpoints" / run)
-            assert lines[run].startswith(f"resumable    resumes at step {step} "), lines[run]
+            assert re.fullmatch(rf"resumable +resumes at step {step}(; .*)?", lines[run]), lines[run]
+            assert re.fullmatch(r"to restart +evaluated to \d+; a rerun starts it at step 0", restart[run])
         else:
-            assert lines[run].startswith("finished     final return "), lines[run]
+            assert lines[run].startswith("finished     final return ") and restart[run] == lines[run]
     assert [lines[run] for run in sorted(lines) if "seed1" in run] == ["not started"] * 2
-    assert {path: path.read_bytes() for path in out.rglob("*") if path.is_file()} == before
+    assert tree() == before
     assert main(argv(out)) == 0
     assert sorted_rows(out / "results.csv") == sorted_rows(reference / "results.csv")
     assert sorted_rows(out / "diagnostics.csv", ()) == sorted_rows(reference / "diagnostics.csv", ())

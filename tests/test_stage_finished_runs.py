@@ -34,4 +34,16 @@ def test_stages_finished_rows_only(tmp_path):
         "results/grid/runs/Pendulum-v1__sac__fer__seed1.json",
     ]
     assert (out / "results.csv").read_bytes() == results  # the working tree is left as the bench wrote it
-    assert "staged 2 of 5 rows" in run.stdout
+    assert "staged 2 of 4 rows" in run.stdout
+
+
+def test_a_summary_being_written_and_a_file_without_its_header_are_left_out(tmp_path):
+    git(tmp_path, "init", "-q")
+    out = tmp_path / "grid"
+    (out / "runs").mkdir(parents=True)
+    (out / "runs" / ".Pendulum-v1__sac__fer__seed0.json.tmp123").write_text("{")  # write_summary mid-way
+    (out / "results.csv").write_bytes(b"env,algo,buf")  # the bench creating the file
+    run = subprocess.run([sys.executable, SCRIPT, "grid"], cwd=tmp_path, capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    assert "no complete header yet" in run.stdout
+    assert git(tmp_path, "diff", "--cached", "--name-only") == b""

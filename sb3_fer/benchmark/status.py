@@ -3,7 +3,8 @@
 A run is *finished* (``runs/<run>.json``), *resumable* (unfinished, with a complete checkpoint: a rerun
 continues from its step), *to restart* (evaluation rows but no checkpoint: a rerun drops them and starts
 at step 0), or *not started*. A run training right now shows as what a rerun would do with it, so
-``sb3-fer bench --status`` may run beside the bench writing the directory.
+``sb3-fer bench --status`` may run beside the bench writing the directory. Settings are not compared:
+a rerun with other settings than a run's refuses, naming them (``sb3_fer.benchmark.provenance``).
 
 Invariants
 ----------
@@ -68,7 +69,7 @@ def _last_steps(out_dir: Path) -> dict[str, int]:
     return last
 
 
-def grid_status(specs: Sequence[RunSpec], out_dir: str | Path) -> list[RunStatus]:
+def grid_status(specs: Sequence[RunSpec], out_dir: str | Path, checkpoint_freq: int = 1) -> list[RunStatus]:
     """The standing of every run of ``specs`` in ``out_dir``, in grid order.
 
     Parameters
@@ -77,13 +78,17 @@ def grid_status(specs: Sequence[RunSpec], out_dir: str | Path) -> list[RunStatus
         The grid (``sb3_fer.benchmark.runner.plan_runs``).
     out_dir : path-like
         Its results directory; it need not exist.
+    checkpoint_freq : int
+        The rerun's ``--checkpoint-freq``: at 0 it restores no checkpoint, so a checkpointed run is
+        :data:`RESTART` too.
 
     Returns
     -------
     list of RunStatus
     """
     out = Path(out_dir)
-    last, resume = _last_steps(out), resume_steps(out) if out.is_dir() else {}
+    last = _last_steps(out)
+    resume = resume_steps(out) if out.is_dir() and checkpoint_freq > 0 else {}
     statuses = []
     for spec in specs:
         run = spec.run_id

@@ -22,6 +22,7 @@ from sb3_fer.cli.errors import UserError
 
 if TYPE_CHECKING:
     from sb3_fer.benchmark.spec import RunSpec
+    from sb3_fer.benchmark.status import RunStatus
 
 
 def _shard(text: str) -> tuple[int, int]:
@@ -108,18 +109,29 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.set_defaults(func=run)
 
 
-def print_status(specs: Sequence[RunSpec], out_dir: Path) -> None:
-    """One line per run of the grid, then the counts (``sb3_fer.benchmark.status``)."""
-    from sb3_fer.benchmark.status import FINISHED, RESUMABLE, grid_status
+def _status_detail(status: RunStatus) -> str:
+    from sb3_fer.benchmark.status import FINISHED, RESUMABLE
 
-    statuses = grid_status(specs, out_dir)
+    if status.state == FINISHED:
+        return "" if status.final_return is None else f"final return {status.final_return:.1f}"
+    if status.state == RESUMABLE:
+        redone = (
+            f"; its evaluations after it, to {status.last_step}, are redone"
+            if status.last_step is not None and status.resume_step is not None and status.last_step > status.resume_step
+            else ""
+        )
+        return f"resumes at step {status.resume_step}{redone}"
+    return "" if status.last_step is None else f"evaluated to {status.last_step}; a rerun starts it at step 0"
+
+
+def print_status(specs: Sequence[RunSpec], out_dir: Path, checkpoint_freq: int) -> None:
+    """One line per run of the grid, then the counts (``sb3_fer.benchmark.status``)."""
+    from sb3_fer.benchmark.status import grid_status
+
+    statuses = grid_status(specs, out_dir, checkpoint_freq)
     width = max((len(status.run_id) for status in statuses), default=0)
     for status in statuses:
-        detail = {
-            FINISHED: "" if status.final_return is None else f"final return {status.final_return:.1f}",
-            RESUMABLE: f"resumes at step {status.resume_step} (evaluated to {status.last_step})",
-        }.get(status.state, "" if status.last_step is None else f"evaluated to {status.last_step}, no checkpoint")
-        print(f"{status.run_id:<{width}}  {status.state:<11}  {detail}".rstrip())
+        print(f"{status.run_id:<{width}}  {status.state:<11}  {_status_detail(status)}".rstrip())
     counts = {state: sum(s.state == state for s in statuses) for state in dict.fromkeys(s.state for s in statuses)}
     print(f"{out_dir}: {len(statuses)} runs; " + ", ".join(f"{n} {state}" for state, n in counts.items()))
 
@@ -160,7 +172,8 @@ def run(args: argparse.Namespace) -> int:
     from sb3_fer.zoo.variants import get_variant, variant_names
 
     resolve_grid_flags(args)
-    check_output_dir("-o/--output", args.output)
+    if not args.status:  # --status reads what is there, and a directory that cannot exist has nothing
+        check_output_dir("-o/--output", args.output)
     for name in args.buffers:
         if name not in buffer_names() and get_variant(name) is None:
             raise UserError(
@@ -212,7 +225,7 @@ def run(args: argparse.Namespace) -> int:
         args.hyperparams,
     )
     if args.status:
-        print_status(specs, args.output)
+        print_status(specs, args.output, args.checkpoint_freq)
         return 0
     try:  # run_benchmark resolves (and so validates) every run's entry before any trains
         summaries = run_benchmark(
