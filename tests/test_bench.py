@@ -165,7 +165,8 @@ def test_version_notes_name_each_env_and_package_whose_runs_differ(tmp_path):
         "Hopper-v5__td3__fer__seed1": {"mujoco": "4.1.0", "torch": "2.13.0", "cpu": "Intel Xeon"},
         "Hopper-v5__td3__per__seed2": {"mujoco": "4.2.0", "torch": "2.13.0", "cpu": "AMD EPYC"},
         "Ant-v5__td3__fer__seed0": {"mujoco": "4.2.0"},
-        "Ant-v5__td3__fer__seed1": None,  # written before versions were recorded: not counted
+        "Ant-v5__td3__fer__seed1": None,  # written before versions were recorded
+        "Walker2d-v5__td3__fer__seed0": None,  # nothing of this env records versions: no note
     }
     for run_id, recorded in versions.items():
         env, algo, buffer, seed = run_id.split("__")
@@ -173,6 +174,16 @@ def test_version_notes_name_each_env_and_package_whose_runs_differ(tmp_path):
         summary |= {} if recorded is None else {"versions": recorded}
         (runs / f"{run_id}.json").write_text(json.dumps(summary))
     assert version_notes([tmp_path]) == [
+        "Ant-v5: 1 run of 2 records no versions (written before bench recorded them): their CPU and packages are"
+        " unknown",
         "Hopper-v5: its runs ran on different CPUs: AMD EPYC (1 run), Intel Xeon (2 runs)",
         "Hopper-v5: its runs ran on different mujoco versions: 4.1.0 (2 runs), 4.2.0 (1 run)",
     ]
+    assert version_notes([tmp_path], buffers=["per"]) == []  # one Hopper run of PER: nothing differs
+    # A run that records versions but not the CPU (written before the CPU was recorded) is named apart.
+    (runs / "Hopper-v5__td3__per__seed3.json").write_text(
+        json.dumps({"env": "Hopper-v5", "versions": {"mujoco": "4.2.0", "torch": "2.13.0"}})
+    )
+    assert version_notes([tmp_path])[1] == (
+        "Hopper-v5: its runs ran on different CPUs: AMD EPYC (1 run), Intel Xeon (2 runs); 1 run records none"
+    )

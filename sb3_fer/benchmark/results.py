@@ -82,28 +82,54 @@ def method_settings(
     }
 
 
-def version_notes(directories: Sequence[str | Path]) -> list[str]:
-    """One line per env and package whose runs recorded different versions (``runs/<run>.json``'s ``versions``).
+def version_notes(directories: Sequence[str | Path], buffers: Sequence[str] | None = None) -> list[str]:
+    """One line per env and package whose runs recorded different versions (``runs/<run>.json``'s ``versions``),
+    and one per env where some runs record versions and others none.
 
     Versions are not settings: a report still merges such runs (a MuJoCo release can change the physics
-    slightly, and a benchmark grows over machines), but says which runs ran on what. Runs that record no
-    versions (written before they were recorded) are not counted.
+    slightly, and a benchmark grows over machines), but says which runs ran on what, and which cannot say.
+    ``buffers`` keeps the runs of those buffers only (the report's ``--buffers``).
     """
-    seen: dict[tuple[str, str], dict[str, int]] = {}
+    recorded: dict[str, list[dict[str, object] | None]] = {}
     for directory in directories:
         for _, summary in summaries(directory):
-            versions = summary.get("versions")
-            if not isinstance(versions, dict):
+            if buffers is not None and summary.get("buffer") not in buffers:
                 continue
-            for package, version in versions.items():
-                counts = seen.setdefault((str(summary.get("env")), str(package)), {})
-                counts[str(version)] = counts.get(str(version), 0) + 1
-    return [
-        f"{env}: its runs ran on different {'CPUs' if package == 'cpu' else f'{package} versions'}: "
-        + ", ".join(f"{version} ({count} run{'s' if count > 1 else ''})" for version, count in sorted(counts.items()))
-        for (env, package), counts in sorted(seen.items())
-        if len(counts) > 1
-    ]
+            versions = summary.get("versions")
+            recorded.setdefault(str(summary.get("env")), []).append(versions if isinstance(versions, dict) else None)
+    notes = []
+    for env, runs in sorted(recorded.items()):
+        with_versions = [versions for versions in runs if versions]
+        if with_versions and len(with_versions) < len(runs):
+            unknown = len(runs) - len(with_versions)
+            notes.append(
+                f"{env}: {_runs(unknown)} of {len(runs)} {_record(unknown)} no versions (written before bench "
+                "recorded them): their CPU and packages are unknown"
+            )
+        for package in sorted({package for versions in with_versions for package in versions}):
+            what = "CPUs" if package == "cpu" else f"{package} versions"
+            counts: dict[str, int] = {}
+            for versions in with_versions:
+                if package in versions:
+                    counts[str(versions[package])] = counts.get(str(versions[package]), 0) + 1
+            missing = sum(1 for versions in with_versions if package not in versions)
+            listed = ", ".join(f"{version} ({_runs(count)})" for version, count in sorted(counts.items()))
+            if len(counts) > 1:
+                notes.append(
+                    f"{env}: its runs ran on different {what}: {listed}"
+                    + (f"; {_runs(missing)} {_record(missing)} none" if missing else "")
+                )
+            elif missing:
+                notes.append(f"{env}: {_runs(missing)} {_record(missing)} no {what} (the others: {listed})")
+    return notes
+
+
+def _runs(count: int) -> str:
+    return f"{count} run{'s' if count > 1 else ''}"
+
+
+def _record(count: int) -> str:
+    return "records" if count == 1 else "record"
 
 
 def run_learning_starts(directories: Sequence[str | Path], runs: Iterable[tuple]) -> dict[RunLabels, int]:

@@ -59,7 +59,7 @@ def write_report(
         results = results[results["buffer"].isin(buffers)].reset_index(drop=True)
         notes.append(f"kept the buffers {', '.join(buffers)}")
     settings = method_settings(directories, buffers, check=not allow_mixed_settings)
-    notes.extend(version_notes(directories))
+    notes.extend(version_notes(directories, buffers))
     run_keys = results[list(RUN_KEY)].drop_duplicates().itertuples(index=False, name=None)
     report = build_report(results, config, notes, run_learning_starts(directories, run_keys))
     out_dir = Path(out_dir)
