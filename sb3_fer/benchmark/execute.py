@@ -1,9 +1,14 @@
 """Train one run of a benchmark grid, resumably: evaluation rows as it goes, checkpoints, a summary at the end.
 
-A run checkpoints every ``checkpoint_freq`` env steps into ``DIR/checkpoints/<run>/``
-(``sb3_fer.checkpoint``) and on SIGTERM/SIGINT; rerun, it continues from the newest complete one, so
-that its rows, diagnostics and final weights are those of an uninterrupted run. Its wall clock
-continues too. The checkpoints are removed once the run's summary is written.
+A run checkpoints every ``checkpoint_freq`` env steps into ``DIR/checkpoints/<run>/``, or
+``ROOT/<name of DIR>/<run>/`` with a ``checkpoint_root`` (``sb3_fer.checkpoint``), and on SIGTERM/SIGINT;
+rerun, it continues from the newest complete one, so that its rows, diagnostics and final weights are
+those of an uninterrupted run. Its wall clock continues too. The checkpoints are removed once the
+run's summary is written.
+
+Invariant: a checkpoint holds every row the run has written up to its step (:class:`RunRows`), and a
+resumed run's rows in ``DIR`` are replaced by those, so it needs nothing of ``DIR`` but the checkpoint:
+a fresh clone of a results directory that lost the unfinished runs' rows resumes them as they were.
 """
 
 from __future__ import annotations
@@ -18,7 +23,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, cast
 
 from sb3_fer.benchmark.provenance import package_versions
-from sb3_fer.benchmark.schema import DIAGNOSTICS_CSV, checkpoint_dir, read_summary
+from sb3_fer.benchmark.schema import DIAGNOSTICS_CSV, RESULTS_CSV, checkpoint_dir, read_summary
 from sb3_fer.benchmark.spec import ResolvedRun, RunSpec
 from sb3_fer.checkpoint import ResumableCheckpoint, TrainingInterrupted, UnsupportedEnvError
 from sb3_fer.checkpoint.signals import on_stop_signals
@@ -69,6 +74,37 @@ class RunClock:
         self.last_evaluation = state.get("last_evaluation")
 
 
+class RunRows:
+    """The rows a run has appended to ``results.csv`` and ``diagnostics.csv``, as written (strings).
+
+    Checkpointed with the run, so that a resumed run can write them back into a results directory
+    that does not hold them (``_Run.train``)."""
+
+    def __init__(self) -> None:
+        self.rows: dict[str, list[dict[str, object]]] = {RESULTS_CSV: [], DIAGNOSTICS_CSV: []}
+
+    def append(self, out: Path, rows: list[dict[str, object]], name: str) -> None:
+        from sb3_fer.benchmark.files import append_rows
+
+        append_rows(out, rows, name)
+        self.rows[name].extend(rows)
+
+    def write_back(self, out: Path, run_id: str) -> None:
+        """Make the run's rows in ``out`` exactly these: drop whatever it has there, append these."""
+        from sb3_fer.benchmark.files import append_rows, prune_run_rows
+
+        prune_run_rows(out, run_id, -1)
+        for name, rows in self.rows.items():
+            if rows:
+                append_rows(out, rows, name)
+
+    def state_dict(self) -> dict[str, list[dict[str, object]]]:
+        return {name: list(rows) for name, rows in self.rows.items()}
+
+    def load_state_dict(self, state: dict[str, list[dict[str, object]]]) -> None:
+        self.rows = {name: list(rows) for name, rows in state.items()}
+
+
 def params_digest(model: BaseAlgorithm) -> str:
     """SHA-256 of the policy's weights, in state-dict order: equal digests, equal final weights."""
     digest = hashlib.sha256()
@@ -79,7 +115,11 @@ def params_digest(model: BaseAlgorithm) -> str:
 
 
 def execute_run(
-    run: RunSpec | ResolvedRun, out_dir: str, checkpoint_freq: int = DEFAULT_CHECKPOINT_FREQ, device: str = "cpu"
+    run: RunSpec | ResolvedRun,
+    out_dir: str,
+    checkpoint_freq: int = DEFAULT_CHECKPOINT_FREQ,
+    device: str = "cpu",
+    checkpoint_root: str | None = None,
 ) -> dict[str, object]:
     """Train one run on ``device``, appending an evaluation row at step 0, every ``eval_freq`` steps
     and at the last step (whatever ``eval_freq`` is): the final return is always the trained policy's.
@@ -87,7 +127,8 @@ def execute_run(
     ``run`` is resolved here when it is a ``RunSpec`` (a spawned process or a Ray task, which receive the
     spec); a ``ResolvedRun`` is trained as resolved (the process that planned the grid, ``--jobs 1``).
 
-    ``checkpoint_freq <= 0`` turns checkpoints off; envs whose state cannot be restored
+    ``checkpoint_freq <= 0`` turns checkpoints off; with ``checkpoint_root`` they are kept in
+    ``checkpoint_root/<name of out_dir>/<run>/``, outside ``out_dir``; envs whose state cannot be restored
     (``sb3_fer.checkpoint.UnsupportedEnvError``) run without them, with a warning. A run already
     finished (a retried Ray task whose worker died after the summary) returns its summary. SIGTERM or
     SIGINT, at any moment of the run, checkpoint at the next step boundary and raise
@@ -98,7 +139,8 @@ def execute_run(
     done = read_summary(out, spec.run_id)
     if done is not None:
         return done
-    training = _Run(run if isinstance(run, ResolvedRun) else spec.resolve(), out, checkpoint_freq, device)
+    resolved = run if isinstance(run, ResolvedRun) else spec.resolve()
+    training = _Run(resolved, out, checkpoint_freq, device, checkpoint_dir(out, spec.run_id, checkpoint_root))
 
     def stop(signum: int) -> None:
         # With a checkpoint, stop at its next step boundary; without one there is nothing to save.
@@ -116,7 +158,7 @@ def execute_run(
 class _Run:
     """One run's model, envs, checkpoint and rows (``execute_run``'s body, in named steps)."""
 
-    def __init__(self, run: ResolvedRun, out: Path, checkpoint_freq: int, device: str) -> None:
+    def __init__(self, run: ResolvedRun, out: Path, checkpoint_freq: int, device: str, checkpoints: Path) -> None:
         import torch as th
 
         from sb3_fer.benchmark.training_diagnostics import ScalarAverager
@@ -125,13 +167,13 @@ class _Run:
 
         th.set_num_threads(1)
         spec, config = run.spec, run.config
-        self.spec, self.settings, self.out = spec, run.settings, out
+        self.spec, self.settings, self.out, self.checkpoints = spec, run.settings, out, checkpoints
         self.eval_freq = max(spec.eval_freq // config.n_envs, 1)
         self.env, eval_env = make_env_pair(spec.env, config, spec.seed)
         assert eval_env is not None  # make_env_pair(with_eval=True) returns one
         self.eval_env = eval_env
         self.model = cast("OffPolicyAlgorithm", build_model(spec.algo, self.env, config, seed=spec.seed, device=device))
-        self.clock, self.averager = RunClock(), ScalarAverager()
+        self.clock, self.averager, self.rows = RunClock(), ScalarAverager(), RunRows()
         self.checkpoint: ResumableCheckpoint | None = None
         if checkpoint_freq > 0:
             try:
@@ -141,27 +183,27 @@ class _Run:
                 warnings.warn(f"{spec.run_id}: {error}; this run is not checkpointed", UserWarning, stacklevel=3)
             else:
                 self.checkpoint = ResumableCheckpoint(
-                    checkpoint_dir(out, spec.run_id),
+                    checkpoints,
                     checkpoint_freq,
-                    state={"clock": self.clock, "diagnostics": self.averager},
+                    state={"clock": self.clock, "diagnostics": self.averager, "rows": self.rows},
                     settings=self.settings,
                     handle_signals=False,  # execute_run's on_stop_signals covers the whole run
                 )
 
     def record(self, step: int, mean_return: float) -> None:
         """Append the evaluation row of ``step`` and the diagnostics averaged since the last one."""
-        from sb3_fer.benchmark.files import append_rows
-
         if not math.isfinite(mean_return):
             raise ValueError(f"{self.spec.run_id}: the evaluation at step {step} returned {mean_return}")
         self.clock.last_evaluation = (step, mean_return)
         wall = self.clock.elapsed()
         labels = {**self.spec.labels(), "step": step}
-        append_rows(self.out, [{**labels, "return": f"{mean_return:.4f}", "wall": f"{wall:.2f}"}])
+        self.rows.append(self.out, [{**labels, "return": f"{mean_return:.4f}", "wall": f"{wall:.2f}"}], RESULTS_CSV)
         means = self.averager.pop_means().items()
-        diagnostics = [{**labels, "name": key, "value": f"{value:.6g}"} for key, value in means]
+        diagnostics: list[dict[str, object]] = [
+            {**labels, "name": key, "value": f"{value:.6g}"} for key, value in means
+        ]
         if diagnostics:
-            append_rows(self.out, diagnostics, DIAGNOSTICS_CSV)
+            self.rows.append(self.out, diagnostics, DIAGNOSTICS_CSV)
         print(f"[{self.spec.run_id}] step {step:>8d}  return {mean_return:9.2f}  wall {wall:8.1f}s", flush=True)
 
     def evaluate_now(self) -> None:
@@ -179,12 +221,13 @@ class _Run:
     def train(self) -> dict[str, object]:
         from stable_baselines3.common.callbacks import BaseCallback, CallbackList, EvalCallback
 
-        from sb3_fer.benchmark.files import prune_run_rows, write_summary
+        from sb3_fer.benchmark.files import write_summary
 
         spec, model, run = self.spec, self.model, self
         resumed = self.checkpoint is not None and self.checkpoint.restore(model)
-        # Rows a cut attempt wrote after the point this one starts from (all of them when it starts at 0).
-        prune_run_rows(self.out, spec.run_id, model.num_timesteps if resumed else -1)
+        # The checkpoint's rows (none when starting at 0) replace whatever DIR holds of the run: rows a
+        # cut attempt wrote after the checkpoint, or nothing at all in a fresh clone of DIR.
+        self.rows.write_back(self.out, spec.run_id)
 
         class RecordEvaluation(BaseCallback):
             def _on_step(self) -> bool:
@@ -195,7 +238,7 @@ class _Run:
         if resumed:
             self.clock.resumed_at.append(model.num_timesteps)
             print(
-                f"[{spec.run_id}] resuming at step {model.num_timesteps} from {checkpoint_dir(self.out, spec.run_id)}",
+                f"[{spec.run_id}] resuming at step {model.num_timesteps} from {self.checkpoints}",
                 flush=True,
             )
         else:
@@ -230,5 +273,5 @@ class _Run:
             "versions": package_versions(),
         }
         write_summary(self.out, spec.run_id, summary)
-        shutil.rmtree(checkpoint_dir(self.out, spec.run_id), ignore_errors=True)
+        shutil.rmtree(self.checkpoints, ignore_errors=True)
         return summary

@@ -23,9 +23,9 @@ from pathlib import Path
 from typing import TextIO
 
 from sb3_fer.benchmark.schema import (
-    CHECKPOINTS_DIR,
     CSV_COLUMNS,
     RESULTS_CSV,
+    checkpoints_root,
     finished_run_ids,
     row_run_id,
     summary_path,
@@ -43,13 +43,13 @@ def locked(out_dir: Path) -> Iterator[None]:
             fcntl.flock(stream, fcntl.LOCK_UN)
 
 
-def resume_steps(out_dir: Path) -> dict[str, int]:
-    """Unfinished runs with a complete checkpoint, and the step each resumes from."""
+def resume_steps(out_dir: Path, checkpoint_root: str | Path | None = None) -> dict[str, int]:
+    """Unfinished runs with a complete checkpoint (in ``checkpoint_root``, if given), and the step each resumes from."""
     from sb3_fer.checkpoint import list_checkpoints
 
     finished = finished_run_ids(out_dir)
     steps = {}
-    for run_dir in sorted((Path(out_dir) / CHECKPOINTS_DIR).glob("*")):
+    for run_dir in sorted(checkpoints_root(out_dir, checkpoint_root).glob("*")):
         checkpoints = list_checkpoints(run_dir)
         if checkpoints and run_dir.name not in finished:
             steps[run_dir.name] = checkpoints[0][0]
@@ -61,14 +61,14 @@ def _keeps(row: dict[str, str], finished: set[str], resume: dict[str, int]) -> b
     return run_id in finished or (run_id in resume and int(row["step"]) <= resume[run_id])
 
 
-def prune_unfinished_rows(out_dir: Path) -> int:
+def prune_unfinished_rows(out_dir: Path, checkpoint_root: str | Path | None = None) -> int:
     """Drop the rows of interrupted runs from ``results.csv``; returns how many were dropped.
 
     Rows up to a run's newest checkpoint are kept (the run resumes from there, ``resume_steps``).
     ``diagnostics.csv`` is pruned alike (its rows are not counted).
     """
     finished = finished_run_ids(out_dir)
-    resume = resume_steps(out_dir)
+    resume = resume_steps(out_dir, checkpoint_root)
     return _rewrite(out_dir, lambda row: _keeps(row, finished, resume))
 
 

@@ -84,19 +84,21 @@ def recorded_settings(summary: dict[str, object]) -> dict[str, object]:
     return flat
 
 
-def _checkpoint_settings(out_dir: Path, run_id: str) -> dict[str, object] | None:
+def _checkpoint_settings(out_dir: Path, run_id: str, checkpoint_root: str | Path | None) -> dict[str, object] | None:
     from sb3_fer.checkpoint import latest_checkpoint, read_manifest
 
-    path = latest_checkpoint(checkpoint_dir(out_dir, run_id))
+    path = latest_checkpoint(checkpoint_dir(out_dir, run_id, checkpoint_root))
     if path is None:
         return None
     settings = read_manifest(path)["metadata"].get("settings")
     return settings if isinstance(settings, dict) else {}
 
 
-def check_finished_settings(runs: Iterable[ResolvedRun], out_dir: Path, discard: bool = False) -> list[str]:
-    """Compare the finished runs and the checkpoints of ``out_dir`` with ``runs``; returns the ids
-    of mismatched runs.
+def check_finished_settings(
+    runs: Iterable[ResolvedRun], out_dir: Path, discard: bool = False, checkpoint_root: str | Path | None = None
+) -> list[str]:
+    """Compare the finished runs and the checkpoints of ``out_dir`` (kept in ``checkpoint_root``, if
+    given) with ``runs``; returns the ids of mismatched runs.
 
     Raises
     ------
@@ -112,7 +114,7 @@ def check_finished_settings(runs: Iterable[ResolvedRun], out_dir: Path, discard:
         wanted = flatten(run.settings)
         if path.is_file():
             differences = setting_differences(recorded_settings(json.loads(path.read_text())), wanted, shared_only=True)
-        elif (checkpointed := _checkpoint_settings(out_dir, run_id)) is not None:
+        elif (checkpointed := _checkpoint_settings(out_dir, run_id, checkpoint_root)) is not None:
             # A checkpoint records every setting, and resuming needs all of them equal (not only shared keys).
             differences = setting_differences(checkpointed, wanted)
         else:
@@ -122,11 +124,11 @@ def check_finished_settings(runs: Iterable[ResolvedRun], out_dir: Path, discard:
     if mismatched and not discard:
         first, differences = next(iter(mismatched.items()))
         raise SettingsMismatch(
-            f"{len(mismatched)} finished or checkpointed run(s) in {out_dir} were made with other settings, "
+            f"{len(mismatched)} finished or checkpointed run(s) of {out_dir} were made with other settings, "
             f"e.g. {first}: {'; '.join(differences)}. Write to another -o, or pass --discard-mismatched to "
             "delete and redo them"
         )
     for run_id in mismatched:
         summary_path(out_dir, run_id).unlink(missing_ok=True)
-        shutil.rmtree(checkpoint_dir(out_dir, run_id), ignore_errors=True)
+        shutil.rmtree(checkpoint_dir(out_dir, run_id, checkpoint_root), ignore_errors=True)
     return list(mismatched)

@@ -52,6 +52,7 @@ def run_on_ray(
     checkpoint_freq: int,
     options: RayOptions,
     on_done: Callable[[dict[str, object]], None],
+    checkpoint_root: str | None = None,
 ) -> list[dict[str, object]]:
     """Run ``todo`` as Ray tasks; ``on_done(summary)`` as each finishes. Returns the summaries.
 
@@ -80,7 +81,7 @@ def run_on_ray(
             # A worker stopped by a signal (drain, preemption) checkpointed: run it again. Any other
             # exception is a bug or a bad setting, not a lost worker.
             retry_exceptions=[TrainingInterrupted],
-        ).remote(spec, str(out_dir), checkpoint_freq, device): spec
+        ).remote(spec, str(out_dir), checkpoint_freq, device, checkpoint_root): spec
         for spec in todo
     }
     summaries, failures = [], []

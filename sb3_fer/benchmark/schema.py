@@ -8,6 +8,10 @@ Layout of a directory ``DIR`` that ``sb3-fer bench`` writes::
     DIR/runs/<run>.json  SUMMARY_FIELDS, written when the run finishes (a run is finished exactly when it exists)
     DIR/checkpoints/<run>/  checkpoints of an unfinished run (sb3_fer.checkpoint); removed when it finishes
 
+With ``--checkpoint-dir ROOT`` the checkpoints live in ``ROOT/<name of DIR>/<run>/`` instead, outside the
+results directory (a scratch disk, ``~/.cache``), so that a fresh clone of ``DIR`` resumes from them: a
+checkpoint holds the run's rows of both CSV files up to its step (:mod:`~sb3_fer.benchmark.execute`).
+
 ``<run>`` is the run id, ``<env>__<algo>__<buffer>__seed<k>``: :func:`run_id` makes it and :func:`parse_run_id`
 reads it back; nothing else spells it. The writer (:mod:`~sb3_fer.benchmark.files`,
 :mod:`~sb3_fer.benchmark.execute`) and the readers (:mod:`~sb3_fer.benchmark.results`, the report) import the
@@ -108,9 +112,17 @@ def summary_path(out_dir: str | Path, run: str) -> Path:
     return Path(out_dir) / RUNS_DIR / f"{run}.json"
 
 
-def checkpoint_dir(out_dir: str | Path, run: str) -> Path:
-    """Where the run ``run`` of ``out_dir`` keeps its checkpoints while unfinished."""
-    return Path(out_dir) / CHECKPOINTS_DIR / run
+def checkpoints_root(out_dir: str | Path, checkpoint_root: str | Path | None = None) -> Path:
+    """The folder holding the checkpoint folders of ``out_dir``'s runs: ``DIR/checkpoints``, or
+    ``ROOT/<name of DIR>`` under a ``--checkpoint-dir ROOT``."""
+    if checkpoint_root is None:
+        return Path(out_dir) / CHECKPOINTS_DIR
+    return Path(checkpoint_root) / Path(out_dir).resolve().name
+
+
+def checkpoint_dir(out_dir: str | Path, run: str, checkpoint_root: str | Path | None = None) -> Path:
+    """Where the run ``run`` of ``out_dir`` keeps its checkpoints while unfinished (see :func:`checkpoints_root`)."""
+    return checkpoints_root(out_dir, checkpoint_root) / run
 
 
 def finished_run_ids(out_dir: str | Path) -> set[str]:

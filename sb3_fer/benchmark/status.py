@@ -69,7 +69,9 @@ def _last_steps(out_dir: Path) -> dict[str, int]:
     return last
 
 
-def grid_status(specs: Sequence[RunSpec], out_dir: str | Path, checkpoint_freq: int = 1) -> list[RunStatus]:
+def grid_status(
+    specs: Sequence[RunSpec], out_dir: str | Path, checkpoint_freq: int = 1, checkpoint_root: str | Path | None = None
+) -> list[RunStatus]:
     """The standing of every run of ``specs`` in ``out_dir``, in grid order.
 
     Parameters
@@ -81,6 +83,10 @@ def grid_status(specs: Sequence[RunSpec], out_dir: str | Path, checkpoint_freq: 
     checkpoint_freq : int
         The rerun's ``--checkpoint-freq``: at 0 it restores no checkpoint, so a checkpointed run is
         :data:`RESTART` too.
+    checkpoint_root : path-like, optional
+        The rerun's ``--checkpoint-dir``: its checkpoints are looked for there
+        (``sb3_fer.benchmark.schema.checkpoints_root``), and a run with a checkpoint there but no rows in
+        ``out_dir`` (a fresh clone) is resumable.
 
     Returns
     -------
@@ -88,7 +94,7 @@ def grid_status(specs: Sequence[RunSpec], out_dir: str | Path, checkpoint_freq: 
     """
     out = Path(out_dir)
     last = _last_steps(out)
-    resume = resume_steps(out) if out.is_dir() and checkpoint_freq > 0 else {}
+    resume = resume_steps(out, checkpoint_root) if checkpoint_freq > 0 else {}
     statuses = []
     for spec in specs:
         run = spec.run_id

@@ -129,6 +129,9 @@ class ResumableCheckpoint(BaseCallback):
             raise ValueError(f"checkpoint {path} was made with other settings ({', '.join(changed)} differ)")
         with open(path / "state.pkl", "rb") as stream:
             state = pickle.load(stream)
+        missing = sorted(set(self.state) - set(state["extra"]))
+        if missing:
+            raise ValueError(f"checkpoint {path} holds no state for {', '.join(missing)}: it was made for another use")
         training_state.restore_model(model, path / "model.zip")
         model.replay_buffer = training_state.load_buffer(path / "replay_buffer.pkl", model.device)
         env = model.get_env()

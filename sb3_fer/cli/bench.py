@@ -10,6 +10,7 @@ from typing import TYPE_CHECKING
 
 from sb3_fer.cli.common import (
     add_algo_argument,
+    add_checkpoint_dir_argument,
     add_checkpoint_freq_argument,
     add_conf_argument,
     add_env_argument,
@@ -99,6 +100,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     add_checkpoint_freq_argument(
         parser, "into DIR/checkpoints/, so that a rerun resumes a cut run exactly; 0 turns checkpoints off"
     )
+    add_checkpoint_dir_argument(parser, "CKPT/<name of -o>/<run>/, each holding the run's rows so far")
     parser.add_argument("--shard", type=_shard, default=(0, 1), help="run only shard i of n (0-based), e.g. 0/2")
     parser.add_argument(
         "--status",
@@ -124,16 +126,19 @@ def _status_detail(status: RunStatus) -> str:
     return "" if status.last_step is None else f"evaluated to {status.last_step}; a rerun starts it at step 0"
 
 
-def print_status(specs: Sequence[RunSpec], out_dir: Path, checkpoint_freq: int) -> None:
+def print_status(specs: Sequence[RunSpec], out_dir: Path, checkpoint_freq: int, checkpoint_root: Path | None) -> None:
     """One line per run of the grid, then the counts (``sb3_fer.benchmark.status``)."""
-    from sb3_fer.benchmark.status import grid_status
+    from sb3_fer.benchmark.schema import checkpoints_root
+    from sb3_fer.benchmark.status import RESUMABLE, grid_status
 
-    statuses = grid_status(specs, out_dir, checkpoint_freq)
+    statuses = grid_status(specs, out_dir, checkpoint_freq, checkpoint_root)
     width = max((len(status.run_id) for status in statuses), default=0)
     for status in statuses:
         print(f"{status.run_id:<{width}}  {status.state:<11}  {_status_detail(status)}".rstrip())
     counts = {state: sum(s.state == state for s in statuses) for state in dict.fromkeys(s.state for s in statuses)}
     print(f"{out_dir}: {len(statuses)} runs; " + ", ".join(f"{n} {state}" for state, n in counts.items()))
+    if RESUMABLE in counts:
+        print(f"checkpoints in {checkpoints_root(out_dir, checkpoint_root)}")
 
 
 def resolve_grid_flags(args: argparse.Namespace) -> None:
@@ -201,6 +206,11 @@ def run(args: argparse.Namespace) -> int:
         raise UserError(f"--jobs must be >= 1, got {args.jobs}")
     if args.checkpoint_freq < 0:
         raise UserError(f"--checkpoint-freq must be >= 0 (0: no checkpoints), got {args.checkpoint_freq}")
+    if args.checkpoint_dir is not None:
+        if args.checkpoint_freq == 0:
+            raise UserError(f"--checkpoint-dir {args.checkpoint_dir} has no effect with --checkpoint-freq 0")
+        if not args.status:
+            check_output_dir("--checkpoint-dir", args.checkpoint_dir)
     ray = None
     if args.ray is not None:
         from sb3_fer.benchmark.ray_executor import RayOptions
@@ -225,11 +235,17 @@ def run(args: argparse.Namespace) -> int:
         args.hyperparams,
     )
     if args.status:
-        print_status(specs, args.output, args.checkpoint_freq)
+        print_status(specs, args.output, args.checkpoint_freq, args.checkpoint_dir)
         return 0
     try:  # run_benchmark resolves (and so validates) every run's entry before any trains
         summaries = run_benchmark(
-            specs, args.output, args.jobs, args.discard_mismatched, checkpoint_freq=args.checkpoint_freq, ray=ray
+            specs,
+            args.output,
+            args.jobs,
+            args.discard_mismatched,
+            checkpoint_freq=args.checkpoint_freq,
+            ray=ray,
+            checkpoint_root=None if args.checkpoint_dir is None else str(args.checkpoint_dir),
         )
     except TrainingInterrupted as stop:
         print(f"sb3-fer bench: {stop}; rerun the same command to resume", file=sys.stderr)

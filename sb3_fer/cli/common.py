@@ -89,6 +89,17 @@ def add_checkpoint_freq_argument(parser: argparse.ArgumentParser, detail: str) -
     )
 
 
+def add_checkpoint_dir_argument(parser: argparse.ArgumentParser, layout: str) -> None:
+    """``--checkpoint-dir DIR``: checkpoints outside the results (``layout`` says where under DIR)."""
+    parser.add_argument(
+        "--checkpoint-dir",
+        type=Path,
+        metavar="DIR",
+        help=f"keep checkpoints in {layout} instead (a scratch disk, ~/.cache): a rerun given the same "
+        "--checkpoint-dir resumes from them even in a fresh clone that lost the unfinished runs",
+    )
+
+
 def add_run_arguments(parser: argparse.ArgumentParser, eval_episodes: int, verbose: int) -> None:
     """The flags of one training run that ``train`` and ``tune`` share (named as in rl_zoo3's ``train.py``)."""
     add_algo_argument(parser)

@@ -1,0 +1,81 @@
+"""``--checkpoint-dir``: checkpoints outside the results directory, which a run resumes from alone.
+
+A bench run killed by SIGKILL, whose results directory is then deleted (a fresh clone holds no rows of
+unfinished runs), reruns with the same ``--checkpoint-dir`` to the rows and weights of an uninterrupted
+run; a checkpoint there made with other settings is refused, naming them.
+"""
+
+import json
+import random
+import shutil
+import signal
+
+from sb3_fer.checkpoint import list_checkpoints
+from sb3_fer.cli.main import main
+from tests.test_checkpoint import bench_argv, kill_after_first_checkpoint, read_csv, summary
+
+CASE = "pendulum-sac-fer-paper"
+
+
+def test_a_run_resumes_from_its_checkpoint_dir_alone_after_sigkill_and_a_lost_results_dir(tmp_path, capsys):
+    reference = tmp_path / "reference"
+    assert main(bench_argv(CASE, reference)) == 0
+    ckpt = tmp_path / "scratch"
+    out = tmp_path / "clone" / "grid"
+    argv = [*bench_argv(CASE, out), "--checkpoint-dir", str(ckpt)]
+    code, _, _ = kill_after_first_checkpoint(argv, ckpt, signal.SIGKILL, random.Random("ckpt-dir"), "*/*/step-*")
+    assert code == -signal.SIGKILL
+    assert not (out / "checkpoints").exists()  # nothing of the checkpoint is in the results directory
+    (run_dir,) = (ckpt / "grid").iterdir()
+    ((step, _),) = list_checkpoints(run_dir)
+    assert 0 < step < 2000
+
+    shutil.rmtree(out.parent)  # a fresh clone: the unfinished run's rows are gone with the work tree
+    capsys.readouterr()
+    assert main([*argv, "--status"]) == 0
+    status = capsys.readouterr().out
+    assert f"resumable    resumes at step {step}" in status
+    assert f"checkpoints in {ckpt / 'grid'}" in status
+    assert main([*bench_argv(CASE, out), "--status"]) == 0  # without it, the run is not known
+    assert "not started" in capsys.readouterr().out
+
+    assert main(argv) == 0
+    assert f"resuming at step {step} " in capsys.readouterr().out
+    assert read_csv(out / "results.csv") == read_csv(reference / "results.csv")
+    assert read_csv(out / "diagnostics.csv", drop=()) == read_csv(reference / "diagnostics.csv", drop=())
+    assert summary(out)["params_sha256"] == summary(reference)["params_sha256"]
+    assert summary(out)["resumed_at"] == [step]
+    assert not run_dir.exists()  # removed once the run finished
+    # The rows written before the cut keep their wall clock as it was, the later ones continue it.
+    walls = [float(row["wall"]) for row in read_csv(out / "results.csv", drop=())]
+    assert walls == sorted(walls)
+
+
+def test_a_checkpoint_dir_holding_another_settings_checkpoint_is_refused_by_name(tmp_path, capsys):
+    ckpt, out = tmp_path / "scratch", tmp_path / "grid"
+    argv = [*bench_argv(CASE, out), "--checkpoint-dir", str(ckpt)]
+    code, _, _ = kill_after_first_checkpoint(argv, ckpt, signal.SIGKILL, random.Random("refuse"), "*/*/step-*")
+    assert code == -signal.SIGKILL
+    shutil.rmtree(out)
+    capsys.readouterr()
+    assert main([*bench_argv(CASE, out, "gamma:0.9"), "--checkpoint-dir", str(ckpt)]) == 2
+    err = capsys.readouterr().err
+    assert "made with other settings" in err and "gamma" in err and err.count("\n") == 1
+    assert not (out / "runs").exists() or not list((out / "runs").glob("*.json"))  # nothing was trained
+    (run_dir,) = (ckpt / "grid").iterdir()
+    assert list_checkpoints(run_dir)  # refused, not deleted
+
+
+def test_checkpoint_dir_with_checkpoints_off_is_refused(tmp_path, capsys):
+    argv = [*bench_argv(CASE, tmp_path / "grid"), "--checkpoint-freq", "0", "--checkpoint-dir", str(tmp_path / "c")]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert "--checkpoint-dir" in err and "--checkpoint-freq 0" in err
+    assert not (tmp_path / "grid").exists() and not (tmp_path / "c").exists()
+
+
+def test_a_finished_runs_summary_is_not_in_the_checkpoint_dir(tmp_path):
+    ckpt, out = tmp_path / "scratch", tmp_path / "grid"
+    assert main([*bench_argv(CASE, out), "--checkpoint-dir", str(ckpt)]) == 0
+    assert json.loads(next((out / "runs").glob("*.json")).read_text())["resumed_at"] == []
+    assert not any(ckpt.rglob("step-*"))
