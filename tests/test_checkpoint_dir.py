@@ -1,5 +1,7 @@
 """``--checkpoint-dir``: checkpoints outside the results directory, which a run resumes from alone.
 
+``train`` likewise: its checkpoints and a copy of its args.yml outlive a lost log folder.
+
 A bench run killed by SIGKILL, whose results directory is then deleted (a fresh clone holds no rows of
 unfinished runs), reruns with the same ``--checkpoint-dir`` to the rows and weights of an uninterrupted
 run; a checkpoint there made with other settings is refused, naming them.
@@ -10,9 +12,11 @@ import random
 import shutil
 import signal
 
+import torch as th
+
 from sb3_fer.checkpoint import list_checkpoints
 from sb3_fer.cli.main import main
-from tests.test_checkpoint import bench_argv, kill_after_first_checkpoint, read_csv, summary
+from tests.test_checkpoint import SMALL, bench_argv, kill_after_first_checkpoint, read_csv, summary
 
 CASE = "pendulum-sac-fer-paper"
 
@@ -79,3 +83,39 @@ def test_a_finished_runs_summary_is_not_in_the_checkpoint_dir(tmp_path):
     assert main([*bench_argv(CASE, out), "--checkpoint-dir", str(ckpt)]) == 0
     assert json.loads(next((out / "runs").glob("*.json")).read_text())["resumed_at"] == []
     assert not any(ckpt.rglob("step-*"))
+
+
+def test_train_resumes_from_its_checkpoint_dir_after_the_log_folder_is_lost(tmp_path, capsys):
+    from stable_baselines3 import SAC
+
+    def argv(folder, *extra):
+        return [
+            "train", "--algo", "sac", "--env", "Pendulum-v1", "--buffer", "fer", "-n", "2000", "--eval-freq", "500",
+            "--eval-episodes", "2", "--checkpoint-freq", "600", "--no-progress-bar", "-v", "0", "-f", str(folder),
+            "-params", *SMALL, *extra,
+        ]  # fmt: skip
+
+    assert main(argv(tmp_path / "reference")) == 0
+    logs, ckpt = tmp_path / "logs", tmp_path / "scratch"
+    cut = [*argv(logs), "--checkpoint-dir", str(ckpt)]
+    code, _, stderr = kill_after_first_checkpoint(cut, ckpt, signal.SIGTERM, random.Random(5), "sac/*/step-*")
+    assert code == 128 + signal.SIGTERM, stderr
+    (run_ckpt,) = (ckpt / "sac").iterdir()
+    assert not ((logs / "sac" / run_ckpt.name) / "checkpoints").exists()
+    shutil.rmtree(logs)  # the log folder is lost; the checkpoints are not
+    # Other hyperparameters do not resume it: a new run, numbered past the checkpointed one.
+    capsys.readouterr()
+    assert main([*argv(logs, "gamma:0.9"), "-n", "600", "--checkpoint-dir", str(ckpt)]) == 0
+    assert [p.name for p in (logs / "sac").iterdir()] == ["Pendulum-v1_2"]
+    capsys.readouterr()
+    assert main(cut) == 0
+    assert f"from {run_ckpt}/step-" in capsys.readouterr().out
+    run_dir = logs / "sac" / run_ckpt.name
+    reference = tmp_path / "reference" / "sac" / run_ckpt.name
+    assert (run_dir / "evaluations.csv").read_text() == (reference / "evaluations.csv").read_text()
+    assert (run_dir / "Pendulum-v1" / "config.yml").read_text() == (
+        reference / "Pendulum-v1" / "config.yml"
+    ).read_text()
+    ours, theirs = (SAC.load(d / "Pendulum-v1.zip", device="cpu").policy.state_dict() for d in (run_dir, reference))
+    assert all(th.equal(ours[name], theirs[name]) for name in theirs)
+    assert not run_ckpt.exists()  # removed once the run finished

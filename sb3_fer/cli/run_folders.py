@@ -4,6 +4,9 @@ A run is ``<log>/<algo>/<env>_<n>/`` (rl_zoo3's numbering), holding ``<env>.zip`
 ``checkpoints/`` while not; ``config.yml``, ``args.yml`` and ``vecnormalize.pkl`` are in ``<env>_<n>/<env>/``,
 the only place ``rl_zoo3.enjoy`` reads them. A command resumes the newest run of its own flags that has a
 checkpoint and no final model.
+
+With ``--checkpoint-dir CKPT``, a run's checkpoints are ``CKPT/<algo>/<env>_<n>/`` instead, beside a copy
+of its ``args.yml``: a rerun finds the run there even when ``<log>`` was lost, and writes its folder anew.
 """
 
 from __future__ import annotations
@@ -40,10 +43,12 @@ def numbered_runs(root: Path, env_id: str) -> list[tuple[int, Path]]:
     )
 
 
-def new_run_dir(root: Path, env_id: str) -> Path:
-    """``root/<env>_<n>`` with ``n`` one more than the largest existing one (rl_zoo3's numbering)."""
+def new_run_dir(root: Path, env_id: str, checkpoint_root: Path | None = None) -> Path:
+    """``root/<env>_<n>`` with ``n`` one more than the largest existing one (rl_zoo3's numbering), in
+    ``root`` and in ``checkpoint_root`` (whose folders may outlive ``root``'s)."""
     name = env_name(env_id)
-    number = max((n for n, _ in numbered_runs(root, env_id)), default=0) + 1
+    taken = [n for folder in (root, checkpoint_root) if folder is not None for n, _ in numbered_runs(folder, env_id)]
+    number = max(taken, default=0) + 1
     root.mkdir(parents=True, exist_ok=True)
     while True:  # another `train` may take the same number between our glob and mkdir
         try:
@@ -53,8 +58,13 @@ def new_run_dir(root: Path, env_id: str) -> Path:
             number += 1
 
 
+def run_checkpoints(run_dir: Path, checkpoint_root: Path | None = None) -> Path:
+    """Where the run ``run_dir`` keeps its checkpoints: ``<run>/checkpoints``, or ``checkpoint_root/<run name>``."""
+    return run_dir / "checkpoints" if checkpoint_root is None else checkpoint_root / run_dir.name
+
+
 # Flags that do not change what a run computes: a rerun that differs only in them still resumes it.
-_NOT_SETTINGS = ("func", "checkpoint_freq", "no_progress_bar", "verbose")
+_NOT_SETTINGS = ("func", "checkpoint_freq", "checkpoint_dir", "no_progress_bar", "verbose")
 
 
 def run_settings(args: argparse.Namespace) -> dict[str, Any]:
@@ -68,24 +78,34 @@ def run_settings(args: argparse.Namespace) -> dict[str, Any]:
 
 
 def find_unfinished_run(
-    root: Path, env_id: str, settings: dict[str, Any], config: dict[str, Any] | None = None
+    root: Path,
+    env_id: str,
+    settings: dict[str, Any],
+    config: dict[str, Any] | None = None,
+    checkpoint_root: Path | None = None,
 ) -> Path | None:
     """The newest ``root/<env>_<n>`` run of the same flags that has a checkpoint and no final model.
 
-    The flags are those its ``<env>/args.yml`` records. With ``config`` (the resolved
-    hyperparameters, JSON-like), a run whose checkpoint was made with another (the hyperparameter
-    file changed since) is passed over: it cannot resume. So is, with a note, a run in the layout of
-    sb3-fer 0.2.0 and before (args.yml in the run folder itself).
+    The flags are those its ``<env>/args.yml`` records (or, with ``checkpoint_root``, the copy beside its
+    checkpoints: the run folder need not exist). With ``config`` (the resolved hyperparameters,
+    JSON-like), a run whose checkpoint was made with another (the hyperparameter file changed since) is
+    passed over: it cannot resume. So is, with a note, a run in the layout of sb3-fer 0.2.0 and before
+    (args.yml in the run folder itself).
     """
     from sb3_fer.checkpoint import latest_checkpoint, read_manifest
 
     name = env_name(env_id)
     wanted = {k: v for k, v in settings.items() if k not in _NOT_SETTINGS}
-    for _, run_dir in numbered_runs(root, env_id):
-        checkpoint = latest_checkpoint(run_dir / "checkpoints")
+    folders = root if checkpoint_root is None else checkpoint_root
+    for _, folder in numbered_runs(folders, env_id):
+        run_dir = root / folder.name
+        checkpoints = run_checkpoints(run_dir, checkpoint_root)
+        checkpoint = latest_checkpoint(checkpoints)
         if (run_dir / f"{name}.zip").exists() or checkpoint is None:
             continue
         args_file = params_dir(run_dir, env_id) / "args.yml"
+        if checkpoint_root is not None and not args_file.exists():
+            args_file = checkpoints / "args.yml"
         if not args_file.exists() and (run_dir / "args.yml").exists():
             print(
                 f"sb3-fer train: not resuming {run_dir}: it has the run-folder layout of sb3-fer 0.2.0 "

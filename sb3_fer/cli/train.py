@@ -19,13 +19,21 @@ import yaml
 # Nothing here may import torch or SB3 (the algorithms, buffers, zoo.resolve): `sb3-fer --help` builds this
 # parser. run() imports them.
 from sb3_fer.cli.common import (
+    add_checkpoint_dir_argument,
     add_checkpoint_freq_argument,
     add_n_timesteps_argument,
     add_run_arguments,
     check_output_dir,
     check_run_arguments,
 )
-from sb3_fer.cli.run_folders import env_name, find_unfinished_run, new_run_dir, params_dir, run_settings
+from sb3_fer.cli.run_folders import (
+    env_name,
+    find_unfinished_run,
+    new_run_dir,
+    params_dir,
+    run_checkpoints,
+    run_settings,
+)
 from sb3_fer.zoo.variants import variant_names
 
 if TYPE_CHECKING:
@@ -60,6 +68,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         "into the run's checkpoints/: rerunning the same command resumes the newest unfinished run exactly. "
         "0: no checkpoints, and Ctrl-C saves the model so far",
     )
+    add_checkpoint_dir_argument(parser, "CKPT/<algo>/<env>_<n>/ with a copy of the run's args.yml")
     parser.set_defaults(func=run)
 
 
@@ -76,7 +85,7 @@ def write_evaluations_csv(callback: Any, path: Path) -> None:
             writer.writerow([step, float(np.mean(rewards)), float(np.std(rewards)), float(np.mean(lengths))])
 
 
-def _checkpoint(args: argparse.Namespace, env: Any, eval_env: Any, run_dir: Path, config: dict[str, Any]) -> Any:
+def _checkpoint(args: argparse.Namespace, env: Any, eval_env: Any, checkpoints: Path, config: dict[str, Any]) -> Any:
     """The run's ``ResumableCheckpoint``, or None (turned off, or an env it cannot restore: warned)."""
     from sb3_fer.checkpoint import ResumableCheckpoint, UnsupportedEnvError, check_supported
 
@@ -89,7 +98,7 @@ def _checkpoint(args: argparse.Namespace, env: Any, eval_env: Any, run_dir: Path
     except UnsupportedEnvError as error:
         print(f"sb3-fer train: warning: {error}; training without checkpoints", file=sys.stderr)
         return None
-    return ResumableCheckpoint(run_dir / "checkpoints", args.checkpoint_freq, settings=config)
+    return ResumableCheckpoint(checkpoints, args.checkpoint_freq, settings=config)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -98,6 +107,9 @@ def run(args: argparse.Namespace) -> int:
 
     if args.checkpoint_freq < 0:
         raise ValueError(f"--checkpoint-freq must be >= 0 (0: no checkpoints), got {args.checkpoint_freq}")
+    if args.checkpoint_dir is not None and args.checkpoint_freq == 0:
+        raise ValueError(f"--checkpoint-dir {args.checkpoint_dir} has no effect with --checkpoint-freq 0")
+    check_output_dir("--checkpoint-dir", args.checkpoint_dir)
     check_run_arguments(args)
     check_output_dir("-f/--log-folder", args.log_folder)
     check_output_dir("-tb/--tensorboard-log", args.tensorboard_log)
@@ -111,38 +123,51 @@ def run(args: argparse.Namespace) -> int:
 
     settings = run_settings(args)
     root = args.log_folder / args.algo
+    ckpt_root = None if args.checkpoint_dir is None else args.checkpoint_dir / args.algo
     config_settings = json.loads(json.dumps(config.to_dict(), default=repr))
-    run_dir = find_unfinished_run(root, args.env, settings, config_settings) if args.checkpoint_freq > 0 else None
+    run_dir = None
+    if args.checkpoint_freq > 0:
+        run_dir = find_unfinished_run(root, args.env, settings, config_settings, ckpt_root)
     fresh = run_dir is None
     if run_dir is None:
-        run_dir = new_run_dir(root, args.env)
+        run_dir = new_run_dir(root, args.env, ckpt_root)
+    checkpoints = run_checkpoints(run_dir, ckpt_root)
     try:
-        if fresh:
-            params = params_dir(run_dir, args.env)
-            params.mkdir()
+        params = params_dir(run_dir, args.env)
+        if not (params / "args.yml").exists():  # a fresh run, or one resumed from --checkpoint-dir alone
+            params.mkdir(parents=True, exist_ok=True)
             (params / "args.yml").write_text(yaml.safe_dump(settings, sort_keys=False))
             (params / "config.yml").write_text(yaml.safe_dump(config.to_dict(), sort_keys=False))
-        code = _train(args, config, env, eval_env, model, run_dir, config_settings)
+        if ckpt_root is not None and args.checkpoint_freq > 0:
+            checkpoints.mkdir(parents=True, exist_ok=True)
+            shutil.copyfile(params / "args.yml", checkpoints / "args.yml")
+        code = _train(args, config, env, eval_env, model, run_dir, checkpoints, config_settings)
     except BaseException:
-        if fresh and not _discard_if_unresumable(run_dir) and not (run_dir / f"{env_name(args.env)}.zip").exists():
+        if (
+            fresh
+            and not _discard_if_unresumable(run_dir, checkpoints)
+            and not (run_dir / f"{env_name(args.env)}.zip").exists()
+        ):
             print(f"sb3-fer train: kept {run_dir}: rerun the same command to resume it", file=sys.stderr)
         raise
-    if code != 0 and fresh and _discard_if_unresumable(run_dir):
+    if code != 0 and fresh and _discard_if_unresumable(run_dir, checkpoints):
         print(f"sb3-fer train: stopped before the first checkpoint; removed {run_dir}", file=sys.stderr)
     return code
 
 
-def _discard_if_unresumable(run_dir: Path) -> bool:
-    """Remove a run folder of this command that neither a model nor a checkpoint made worth keeping.
+def _discard_if_unresumable(run_dir: Path, checkpoints: Path) -> bool:
+    """Remove a run folder of this command (and its ``checkpoints``) that neither a model nor a
+    checkpoint made worth keeping.
 
     A run that fails (an error, a signal before its first checkpoint) would otherwise leave a folder
     that looks like a run, and that a rerun would not resume either. Returns whether it was removed.
     """
     from sb3_fer.checkpoint import latest_checkpoint
 
-    if latest_checkpoint(run_dir / "checkpoints") is not None or any(run_dir.glob("*.zip")):
+    if latest_checkpoint(checkpoints) is not None or any(run_dir.glob("*.zip")):
         return False
     shutil.rmtree(run_dir, ignore_errors=True)
+    shutil.rmtree(checkpoints, ignore_errors=True)
     return True
 
 
@@ -153,16 +178,17 @@ def _train(
     eval_env: Any,
     model: Any,
     run_dir: Path,
+    checkpoints: Path,
     config_settings: dict[str, Any],
 ) -> int:
-    """Train ``model`` into ``run_dir`` (fresh or resumed) and save it there; the exit status."""
+    """Train ``model`` into ``run_dir`` (fresh or resumed from ``checkpoints``) and save it there; the exit status."""
     from stable_baselines3.common.callbacks import CallbackList, EvalCallback
     from stable_baselines3.common.vec_env import VecNormalize
 
     from sb3_fer.checkpoint import TrainingInterrupted, latest_checkpoint
 
     evaluate = args.eval_freq > 0
-    checkpoint = _checkpoint(args, env, eval_env, run_dir, config_settings)
+    checkpoint = _checkpoint(args, env, eval_env, checkpoints, config_settings)
     resumed = checkpoint is not None and checkpoint.restore(model)
     callback = None
     if evaluate:
@@ -197,7 +223,7 @@ def _train(
         return 128 + stop.signum
     except KeyboardInterrupt:
         if checkpoint is not None:  # outside the training loop: the newest checkpoint is where to resume
-            if latest_checkpoint(run_dir / "checkpoints") is not None:  # else run() removes the run
+            if latest_checkpoint(checkpoints) is not None:  # else run() removes the run
                 print(f"sb3-fer train: interrupted; rerun the same command to resume {run_dir}", file=sys.stderr)
             return 130
         interrupted = True  # as rl_zoo3: keep what was learnt so far
@@ -207,7 +233,7 @@ def _train(
     if callback is not None:
         write_evaluations_csv(callback, run_dir / "evaluations.csv")
     if checkpoint is not None and not interrupted:
-        shutil.rmtree(run_dir / "checkpoints", ignore_errors=True)
+        shutil.rmtree(checkpoints, ignore_errors=True)
     env.close()
     if eval_env is not None:
         eval_env.close()
