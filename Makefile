@@ -9,7 +9,7 @@ export MPLBACKEND ?= Agg
 export SDL_VIDEODRIVER ?= dummy
 PYTEST_WORKERS ?= 2
 
-.PHONY: setup test test-floor lint demo bench-sampling bench-throughput clean
+.PHONY: setup test test-floor lint demo reports reports-check bench-sampling bench-throughput clean
 
 $(VENV)/.installed: pyproject.toml constraints.txt
 	$(PYTHON) -m venv $(VENV)
@@ -54,6 +54,15 @@ demo: setup
 	$(VENV)/bin/sb3-fer bench --algo sac --env Pendulum-v1 --buffers uniform fer --seeds 2 -n 10000 \
 		--eval-freq 1000 --eval-episodes 5 -o demo --jobs 2
 	$(VENV)/bin/sb3-fer report demo -o demo/report
+
+# Every committed report folder and figure rebuilt from its results by the command RESULTS.md quotes for it
+# (benchmarks/regenerate.yml; about 5 min on 2 cores). reports-check renders into a temp dir instead and
+# names each file that differs from the committed one.
+reports: setup
+	$(PY) benchmarks/regenerate.py
+
+reports-check: setup
+	$(PY) benchmarks/regenerate.py --check
 
 bench-sampling: setup
 	$(PIP) install --quiet -c constraints.txt -e '.[bench]'

@@ -1,7 +1,7 @@
 """rl_zoo3 itself trains through the ``-conf sb3_fer.zoo.<algo>[_<buffer>]`` modules (FER, PER and ERE here;
 tests/test_zoo.py builds every module's entries with stock SB3), and the round trip works: ``rl_zoo3.enjoy``
 replays rl_zoo3's and ``sb3-fer train``'s runs with their VecNormalize statistics, a run's config.yml is a
-``-conf`` again, and a failed run leaves no folder."""
+``-conf`` again, and a failed run leaves no folder. SAC, TD3 (Pendulum-v1) and DQN (CartPole-v1)."""
 
 import os
 import pickle
@@ -12,10 +12,11 @@ import gymnasium as gym
 import numpy as np
 import pytest
 import yaml
-from stable_baselines3 import SAC
+from stable_baselines3 import DQN, SAC, TD3
 from stable_baselines3.common.vec_env import VecNormalize
 
 from sb3_fer import EREReplayBuffer, FERReplayBuffer, PERReplayBuffer
+from sb3_fer.algorithms import ALGOS
 from sb3_fer.cli.main import main
 from sb3_fer.zoo.resolve import resolve_config
 
@@ -60,8 +61,8 @@ class FailAfter(gym.Wrapper):
         return self.env.step(action)
 
 
-def enjoy(monkeypatch, folder, *flags):
-    """Run ``rl_zoo3.enjoy`` in-process on the newest sac/Pendulum-v1 run of ``folder``; the VecNormalize
+def enjoy(monkeypatch, folder, *flags, algo="sac", env="Pendulum-v1"):
+    """Run ``rl_zoo3.enjoy`` in-process on the newest ``algo``/``env`` run of ``folder``; the VecNormalize
     files it loaded, as ``(path, loaded env)``."""
     from rl_zoo3.enjoy import enjoy as rl_zoo3_enjoy
 
@@ -74,20 +75,20 @@ def enjoy(monkeypatch, folder, *flags):
         return loaded
 
     monkeypatch.setattr(VecNormalize, "load", staticmethod(recording_load))
-    argv = ["enjoy", "--algo", "sac", "--env", "Pendulum-v1", "-f", str(folder), "--no-render", "-n", "50"]
+    argv = ["enjoy", "--algo", algo, "--env", env, "-f", str(folder), "--no-render", "-n", "50"]
     monkeypatch.setattr(sys, "argv", [*argv, "--device", "cpu", "--gym-packages", "sb3_fer", *flags])
     rl_zoo3_enjoy()
     return loads
 
 
-def assert_enjoy_uses_the_saved_statistics(loads, run_dir):
+def assert_enjoy_uses_the_saved_statistics(loads, run_dir, env="Pendulum-v1", steps=300):
     assert loads, "rl_zoo3.enjoy loaded no VecNormalize statistics: it replays on raw observations"
     (path, loaded), *_ = loads  # enjoy loads them once, for its test env
-    assert path == os.path.join(run_dir, "Pendulum-v1", "vecnormalize.pkl")
+    assert path == os.path.join(run_dir, env, "vecnormalize.pkl")
     assert not loaded.training and not loaded.norm_reward  # frozen, raw rewards: rl_zoo3's test setup
     with open(path, "rb") as stream:
         saved = pickle.load(stream)
-    assert saved.obs_rms.count > 300  # the training run's statistics, not fresh ones
+    assert saved.obs_rms.count > steps  # the training run's statistics, not fresh ones
     assert np.array_equal(loaded.obs_rms.mean, saved.obs_rms.mean) and np.any(loaded.obs_rms.mean != 0)
 
 
@@ -104,6 +105,56 @@ def test_rl_zoo3_enjoy_replays_a_normalized_rl_zoo3_run_and_sb3_fer_reads_its_co
     config = resolve_config("sac", "Pendulum-v1", str(run_dir / "Pendulum-v1" / "config.yml"))
     assert (config.buffer, config.buffer_kwargs, config.normalize) == ("fer", {"beta1": 1 / 3, "d_kl_mid": None}, {})
     assert config.model_kwargs["learning_starts"] == 100 and config.model_kwargs["batch_size"] == 32
+
+
+# TD3 and DQN through the whole round trip: rl_zoo3 trains with the package's entry, enjoy replays that
+# run, its config.yml drives ``sb3-fer train -conf``, and enjoy replays that run too. The entries' own
+# buffer arguments are the ones both runs must end up with. DQN's CartPole entry trains every 256 steps,
+# which would stretch 300 steps to 512 (SB3 finishes a rollout): train_freq 4 keeps the count exact.
+ROUND_TRIPS = {
+    "td3": ("Pendulum-v1", TD3, {"beta1": 1 / 3}, []),
+    "dqn": ("CartPole-v1", DQN, {"beta1": 1 / 3, "d_kl_mid": None}, ["train_freq:4", "gradient_steps:1"]),
+}
+
+
+@pytest.fixture(scope="module", params=sorted(ROUND_TRIPS))
+def rl_zoo3_run(request, tmp_path_factory):
+    """One normalized ``rl_zoo3.train`` run of the package's ``-conf sb3_fer.zoo.<algo>`` module: ``(algo, log
+    folder)``."""
+    algo, (env, _, _, params) = request.param, ROUND_TRIPS[request.param]
+    folder = tmp_path_factory.mktemp(f"rl-zoo3-{algo}")
+    command = [sys.executable, "-m", "rl_zoo3.train", "--algo", algo, "--env", env, "-conf", f"sb3_fer.zoo.{algo}"]
+    command += ["-n", "300", "-f", str(folder), "--eval-freq", "-1", "--seed", "0", "--gym-packages", "sb3_fer"]
+    done = subprocess.run([*command, "-params", *TINY, *params], env=ENV, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr[-3000:]
+    return algo, folder
+
+
+def test_rl_zoo3_trains_td3_and_dqn_with_fer_and_enjoy_replays_the_run(rl_zoo3_run, monkeypatch):
+    algo, folder = rl_zoo3_run
+    env, algorithm, buffer_kwargs, _ = ROUND_TRIPS[algo]
+    run_dir = folder / algo / f"{env}_1"
+    model = algorithm.load(run_dir / f"{env}.zip", device="cpu")
+    assert model.replay_buffer_class is FERReplayBuffer and model.replay_buffer_kwargs == buffer_kwargs
+    assert (model.batch_size, model.learning_starts, model.num_timesteps) == (32, 100, 300)
+    assert_enjoy_uses_the_saved_statistics(enjoy(monkeypatch, folder, algo=algo, env=env), run_dir, env)
+
+
+def test_an_rl_zoo3_td3_or_dqn_config_yml_trains_sb3_fer_and_enjoy_replays_that_run(rl_zoo3_run, tmp_path, monkeypatch):
+    algo, folder = rl_zoo3_run
+    env, _, buffer_kwargs, _ = ROUND_TRIPS[algo]
+    conf = folder / algo / f"{env}_1" / env / "config.yml"
+    argv = ["train", "--algo", algo, "--env", env, "-conf", str(conf), "-n", "300", "-f", str(tmp_path)]
+    assert main([*argv, "--eval-freq", "0", "--no-progress-bar", "-v", "0"]) == 0
+    run_dir = tmp_path / algo / f"{env}_1"
+    # Saved by sb3-fer's algorithm class; enjoy below loads the same file with stock SB3's.
+    model = ALGOS[algo].load(run_dir / f"{env}.zip", device="cpu")
+    assert model.replay_buffer_class is FERReplayBuffer and model.replay_buffer_kwargs == buffer_kwargs
+    assert (model.batch_size, model.learning_starts, model.num_timesteps) == (32, 100, 300)
+    assert model.policy_kwargs["net_arch"] == [16]
+    again = resolve_config(algo, env, str(run_dir / env / "config.yml"))
+    assert (again.buffer, again.buffer_kwargs, again.normalize) == ("fer", buffer_kwargs, {})
+    assert_enjoy_uses_the_saved_statistics(enjoy(monkeypatch, tmp_path, algo=algo, env=env), run_dir, env)
 
 
 @pytest.fixture(scope="module")
