@@ -44,6 +44,14 @@ class SACFEROptions:
     kl_scale : {"none", "ent_coef"}
         ``"ent_coef"`` multiplies the eq. 18 term by SAC's (detached) entropy coefficient, so the
         exploration push fades with the temperature.
+    kl_diagnostics : bool or None
+        Whether to log the KL diagnostics ``fer/kl_mean``, ``fer/kl_median``,
+        ``fer/kl_clamped_fraction``, ``fer/log_std_mean`` (and ``fer/kl_term`` with eq. 18), each a
+        mean over the gradient steps of one ``train()``. ``None`` (default): where the behaviour
+        policy is stored anyway, for eq. 18 or eq. 17; the window alone then stores nothing and
+        trains exactly as stock SAC does. ``True``: with the window alone too, which then stores the
+        behaviour policy for them (an actor forward per env step). ``False``: never. Changes no
+        learning either way.
 
     Raises
     ------
@@ -56,6 +64,7 @@ class SACFEROptions:
     window_kl: WindowKL = "mean"
     kl_form: KLForm = "full"
     kl_scale: KLScale = "none"
+    kl_diagnostics: bool | None = None
 
     def __post_init__(self) -> None:
         # Frozen: the checked values (an int made a float) are written past the dataclass's __setattr__.
@@ -64,11 +73,21 @@ class SACFEROptions:
         check_choice("window_kl", self.window_kl, get_args(WindowKL))
         check_choice("kl_form", self.kl_form, get_args(KLForm))
         check_choice("kl_scale", self.kl_scale, get_args(KLScale))
+        if self.kl_diagnostics is not None and not isinstance(self.kl_diagnostics, bool):
+            raise TypeError(
+                f"kl_diagnostics must be True, False or None, got {self.kl_diagnostics!r} "
+                f"of type {type(self.kl_diagnostics).__name__}"
+            )
 
     @classmethod
     def names(cls) -> tuple[str, ...]:
         """The options' names, in definition order."""
         return tuple(field.name for field in fields(cls))
+
+    @classmethod
+    def learning_names(cls) -> tuple[str, ...]:
+        """The options that can change what is learnt: all but ``DIAGNOSTIC_OPTIONS``, in definition order."""
+        return tuple(name for name in cls.names() if name not in DIAGNOSTIC_OPTIONS)
 
     @classmethod
     def from_mapping(cls, values: Mapping[str, Any]) -> SACFEROptions:
@@ -101,3 +120,8 @@ class SACFEROptions:
     def has_kl_term(self) -> bool:
         """Whether the actor loss has eq. 18's term (``kl_coef > 0``)."""
         return self.kl_coef > 0
+
+
+# Options that only choose what is logged. The variants leave them out (they pin what is learnt), so
+# that a run's recorded hyperparameters, and with them its checkpoints' settings, do not carry them.
+DIAGNOSTIC_OPTIONS = frozenset({"kl_diagnostics"})

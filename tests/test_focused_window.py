@@ -1,5 +1,6 @@
 import inspect
 import math
+import statistics
 
 import numpy as np
 import pytest
@@ -97,6 +98,23 @@ def test_kl_is_smoothed_and_auto_median():
     assert window.kl == pytest.approx((1.0 + 0.5 * 2.0) + 0.5 * (2.0 - 2.0))
     assert window.kl_mid == pytest.approx(2.0)
     assert window.ratio() == pytest.approx(2.0 / window.kl)
+
+
+def test_auto_median_is_taken_once_per_report_and_equals_recomputing_it(monkeypatch):
+    kl_window = 7  # small, so that the ring of recent KLs wraps
+    window = FocusedWindow(beta1=0.5, d_kl_mid="auto", ratio_bounds=(0.1, 10.0), kl_window=kl_window)
+    medians = []
+    median = np.median
+    monkeypatch.setattr(np, "median", lambda values: medians.append(1) or median(values))
+    reported = np.random.default_rng(0).exponential(1.0, 40)
+    for n, kl in enumerate(reported, start=1):
+        window.report_kl(float(kl))
+        recent = reported[max(0, n - kl_window) : n]
+        expected = 0.5 * 100 * min(max(statistics.median(recent) / window.kl, 0.1), 10.0)
+        for _ in range(3):  # sample() and the logged sigma and beta2 each read it
+            assert window.sigma(100) == pytest.approx(expected, rel=1e-12)
+        assert window.kl_mid == statistics.median(recent)
+    assert len(medians) == len(reported)
 
 
 def test_disabled_local_adjustment_ignores_reports():

@@ -1,4 +1,6 @@
+import csv
 import warnings
+from collections import Counter
 
 import numpy as np
 import pytest
@@ -6,10 +8,14 @@ import stable_baselines3 as sb3
 import torch as th
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.env_util import make_vec_env
+from stable_baselines3.common.type_aliases import ReplayBufferSamples
+from stable_baselines3.sac.policies import Actor
 
 import sb3_fer
 from sb3_fer import FERReplayBuffer
 from sb3_fer.algorithms.kl import diagonal_gaussian_kl, kl_distance_term, mean_shift_kl
+from sb3_fer.sac_fer_options import SACFEROptions
+from sb3_fer.zoo.variants import variant_kwargs
 
 
 def small(**overrides):
@@ -62,13 +68,115 @@ def test_with_stock_buffer_trains_exactly_like_stock_sac():
     assert_same_parameters(ours, stock)
 
 
-def test_kl_off_and_no_local_adjustment_trains_exactly_like_stock_sac_with_fer():
-    kwargs = small(replay_buffer_class=FERReplayBuffer, replay_buffer_kwargs={"d_kl_mid": None})
-    ours = trained(sb3_fer.SAC, 300, "MlpPolicy", pendulum(2), kl_coef=0.0, **kwargs)
-    stock = trained(sb3.SAC, 300, "MlpPolicy", pendulum(2), **kwargs)
-    assert ours.replay_buffer.stores_behaviour_policy  # so the override, not stock train(), ran
+# What kl_diagnostics logs without eq. 18 (which adds fer/kl_term).
+KL_DIAGNOSTICS = {"fer/kl_mean", "fer/kl_median", "fer/kl_clamped_fraction", "fer/log_std_mean"}
+WINDOW_ALONE = {
+    "defaults": {"replay_buffer_class": FERReplayBuffer},
+    "fer-window": variant_kwargs("fer-window"),
+    "kl_diagnostics=True": {"replay_buffer_class": FERReplayBuffer, "kl_diagnostics": True},
+    "kl_diagnostics=False": {"replay_buffer_class": FERReplayBuffer, "kl_diagnostics": False},
+}
+
+
+@pytest.mark.parametrize("case", sorted(WINDOW_ALONE))
+def test_window_alone_trains_exactly_like_stock_sac_with_fer(case):
+    """The default is stock SAC + FERReplayBuffer bit for bit; the KL diagnostics, asked for, change nothing."""
+    kwargs = WINDOW_ALONE[case]
+    ours = trained(sb3_fer.SAC, 300, "MlpPolicy", pendulum(2), **small(), **kwargs)
+    stock = trained(sb3.SAC, 300, "MlpPolicy", pendulum(2), **small(replay_buffer_class=FERReplayBuffer))
     assert_same_parameters(ours, stock)
-    assert ours.logger.name_to_value["fer/kl_mean"] > 0
+    for key in ("train/actor_loss", "train/critic_loss", "train/ent_coef", "train/ent_coef_loss"):
+        assert ours.logger.name_to_value[key] == stock.logger.name_to_value[key], key
+    assert ours.replay_buffer.sigma == stock.replay_buffer.sigma
+    asked = kwargs.get("kl_diagnostics") is True
+    assert ours.replay_buffer.stores_behaviour_policy is asked
+    logged = {key for key in ours.logger.name_to_value if key.startswith(("fer/kl", "fer/log_std"))}
+    assert logged == (KL_DIAGNOSTICS if asked else set())
+    if asked:
+        assert ours.logger.name_to_value["fer/kl_mean"] > 0
+
+
+def test_default_adds_no_actor_forward_gather_or_item_to_stock(monkeypatch):
+    """Per env step and per gradient step the default calls the actor and ``.item()`` as often as stock SAC + FER."""
+    counts: Counter = Counter()
+    running = [""]
+    forward, item = Actor.get_action_dist_params, th.Tensor.item
+
+    def counted_forward(self, obs):
+        counts[running[0], "actor"] += 1
+        return forward(self, obs)
+
+    def counted_item(self):
+        counts[running[0], "item"] += 1
+        return item(self)
+
+    monkeypatch.setattr(Actor, "get_action_dist_params", counted_forward)
+    monkeypatch.setattr(th.Tensor, "item", counted_item)
+    models = {}
+    for name, algo in (("stock", sb3.SAC), ("ours", sb3_fer.SAC)):
+        running[0] = name
+        models[name] = trained(algo, 300, "MlpPolicy", pendulum(), **small(replay_buffer_class=FERReplayBuffer))
+    assert counts["ours", "actor"] == counts["stock", "actor"] > 0
+    assert counts["ours", "item"] == counts["stock", "item"] > 0
+    assert_same_parameters(models["ours"], models["stock"])
+    buffer = models["ours"].replay_buffer
+    assert not buffer.stores_behaviour_policy and buffer.behaviour_mean is None
+    assert type(buffer.sample(8)) is ReplayBufferSamples  # no behaviour-policy gathers
+
+
+@pytest.mark.parametrize(("name", "built"), [("fer-window", 0), ("fer-paper", 1)])
+def test_options_are_built_once_per_train_not_per_gradient_step(name, built, monkeypatch):
+    model = trained(sb3_fer.SAC, 100, "MlpPolicy", pendulum(), **small(), **variant_kwargs(name))
+    seen = []
+    post_init = SACFEROptions.__post_init__
+
+    def counted(self):
+        seen.append(self)
+        post_init(self)
+
+    monkeypatch.setattr(SACFEROptions, "__post_init__", counted)
+    model.train(gradient_steps=10, batch_size=32)
+    assert len(seen) == built
+
+
+@pytest.mark.parametrize("name", ["fer-paper", "fer-eq17"])
+def test_kl_diagnostics_off_change_no_learning_of_the_kl_variants(name):
+    """``kl_diagnostics=False`` drops the ``fer/kl_*`` of eq. 17 and 18, and nothing they learn."""
+    logged = trained(sb3_fer.SAC, 300, "MlpPolicy", pendulum(), **small(), **variant_kwargs(name))
+    silent = trained(sb3_fer.SAC, 300, "MlpPolicy", pendulum(), **small(), **variant_kwargs(name), kl_diagnostics=False)
+    assert_same_parameters(logged, silent)
+    assert logged.replay_buffer.sigma == silent.replay_buffer.sigma
+    assert silent.replay_buffer.stores_behaviour_policy
+    assert "fer/kl_mean" in logged.logger.name_to_value
+    assert not any(key.startswith(("fer/kl", "fer/log_std")) for key in silent.logger.name_to_value)
+
+
+def test_default_rows_are_those_of_the_kl_storing_code_path(tmp_path):
+    """``sb3-fer bench`` rows of the default (fer-window) equal those of ``-params kl_diagnostics:true``, the path
+    every default run took before the flag (behaviour policy stored, KLs computed): only diagnostics differ."""
+    from sb3_fer.cli.main import main
+
+    conf = tmp_path / "tiny.yml"
+    conf.write_text(
+        "Pendulum-v1:\n  n_timesteps: 300\n  policy: MlpPolicy\n  learning_starts: 64\n  batch_size: 32\n"
+        "  buffer_size: 1000\n  policy_kwargs: 'dict(net_arch=[16])'\n  replay_buffer_class: fer\n"
+    )
+    argv = ["bench", "--env", "Pendulum-v1", "--buffers", "fer-window", "--seeds", "1", "-n", "300", "-conf", str(conf)]
+    argv += ["--eval-freq", "150", "--eval-episodes", "2"]
+    tables = {}
+    for case, params in (("default", []), ("asked", ["-params", "kl_diagnostics:true"])):
+        assert main([*argv, *params, "-o", str(tmp_path / case)]) == 0
+        tables[case] = {
+            table: list(csv.DictReader(open(tmp_path / case / f"{table}.csv", newline="")))
+            for table in ("results", "diagnostics")
+        }
+    rows = {case: [(r["step"], r["return"]) for r in tables[case]["results"]] for case in tables}
+    assert rows["default"] == rows["asked"] and len(rows["default"]) == 3
+    names = {case: {r["name"] for r in tables[case]["diagnostics"]} for case in tables}
+    assert names["asked"] - names["default"] == KL_DIAGNOSTICS
+    assert names["default"] <= names["asked"] and "fer/sigma_over_n" in names["default"]
+    shared = {case: [r for r in tables[case]["diagnostics"] if r["name"] in names["default"]] for case in tables}
+    assert shared["default"] == shared["asked"]
 
 
 def test_kl_term_changes_training():
@@ -100,7 +208,7 @@ def test_sigma_stays_within_ratio_bounds_and_moves():
 
 
 def test_stored_policy_is_the_actor_at_collection_time():
-    model = sb3_fer.SAC("MlpPolicy", pendulum(2), replay_buffer_class=FERReplayBuffer, **small())
+    model = sb3_fer.SAC("MlpPolicy", pendulum(2), replay_buffer_class=FERReplayBuffer, kl_diagnostics=True, **small())
     snapshots = {}
 
     class Snapshot(BaseCallback):
@@ -173,6 +281,8 @@ def test_use_sde_with_kl_is_refused():
             replay_buffer_class=FERReplayBuffer,
             **small(replay_buffer_kwargs={"d_kl_mid": 1.0}),
         )
+    with pytest.raises(ValueError, match="kl_diagnostics"):  # and so do the diagnostics, asked for
+        sb3_fer.SAC("MlpPolicy", pendulum(), use_sde=True, kl_diagnostics=True, replay_buffer_class=FERReplayBuffer)
     # Without the KL term and the local adjustment, gSDE with FER is fine.
     sb3_fer.SAC(
         "MlpPolicy",
@@ -225,7 +335,12 @@ def test_bad_repair_options_are_refused(kwargs, name, value):
 def test_window_kl_statistic_is_what_eq17_receives(window_kl, monkeypatch):
     reported = []
     model = sb3_fer.SAC(
-        "MlpPolicy", pendulum(), window_kl=window_kl, replay_buffer_class=FERReplayBuffer, **small(), d_kl_max=0.05
+        "MlpPolicy",
+        pendulum(),
+        window_kl=window_kl,
+        replay_buffer_class=FERReplayBuffer,
+        **small(replay_buffer_kwargs={"d_kl_mid": 1.0}),
+        d_kl_max=0.05,
     )
     monkeypatch.setattr(model.replay_buffer, "report_kl", reported.append)
     model.learn(150)

@@ -15,7 +15,9 @@ from sb3_fer.tuning.space import has_kl_term, search_space
 from sb3_fer.zoo.hyperparams import SB3_FER_ONLY_KEYS
 from sb3_fer.zoo.variants import VARIANTS
 
-NAMES = ("kl_coef", "d_kl_max", "window_kl", "kl_form", "kl_scale")
+NAMES = ("kl_coef", "d_kl_max", "window_kl", "kl_form", "kl_scale", "kl_diagnostics")
+# What the variants pin: all but the diagnostics flag, which changes no learning.
+LEARNING_NAMES = NAMES[:-1]
 
 
 def test_options_have_their_defaults_and_check_their_values():
@@ -26,7 +28,9 @@ def test_options_have_their_defaults_and_check_their_values():
         "window_kl": "mean",
         "kl_form": "full",
         "kl_scale": "none",
+        "kl_diagnostics": None,
     }
+    assert SACFEROptions.learning_names() == LEARNING_NAMES
     options = SACFEROptions(kl_coef=1, window_kl="median")
     assert type(options.kl_coef) is float and options.has_kl_term and not SACFEROptions().has_kl_term
     assert options.changed() == {"kl_coef": 1.0, "window_kl": "median"}
@@ -38,6 +42,8 @@ def test_options_have_their_defaults_and_check_their_values():
         ({"window_kl": "max"}, ValueError),
         ({"kl_form": "half"}, ValueError),
         ({"kl_scale": None}, TypeError),
+        ({"kl_diagnostics": 1}, TypeError),
+        ({"kl_diagnostics": "yes"}, TypeError),
     ]:
         with pytest.raises(error, match=next(iter(bad))):
             SACFEROptions(**bad)
@@ -71,10 +77,10 @@ def test_zoo_key_set_is_the_options():
 
 
 @pytest.mark.parametrize("name", sorted(VARIANTS))
-def test_every_variant_sets_every_option_to_a_valid_value(name):
+def test_every_variant_sets_every_learning_option_to_a_valid_value(name):
     kwargs = VARIANTS[name].model_kwargs
-    assert tuple(kwargs) == NAMES
-    assert SACFEROptions(**kwargs).as_kwargs() == kwargs
+    assert tuple(kwargs) == LEARNING_NAMES
+    assert SACFEROptions(**kwargs).as_kwargs() == {**kwargs, "kl_diagnostics": None}
 
 
 def test_tune_reads_kl_coef_and_its_default_from_the_options():
@@ -130,7 +136,13 @@ def test_an_option_added_to_the_dataclass_reaches_the_algorithm_zoo_tune_and_var
     done = subprocess.run([sys.executable, "-c", EXTENDED], capture_output=True, text=True, timeout=300, check=True)
     seen = json.loads(done.stdout.splitlines()[-1])
     assert seen["zoo"] == sorted([*NAMES, "kl_extra"])
-    assert seen["signature"] == {"kl_coef": 1.0, "kl_form": "full", "kl_scale": "none", "kl_extra": 0.5}
+    assert seen["signature"] == {
+        "kl_coef": 1.0,
+        "kl_form": "full",
+        "kl_scale": "none",
+        "kl_diagnostics": None,
+        "kl_extra": 0.5,
+    }
     assert seen["model"] == [1.0, 0.25, 0.25]
     assert seen["tune"] is True  # the new default kl_coef=1 has an eq. 18 term
     # The variants pin every option (so that they do not move with the defaults): a new one must be given a value.

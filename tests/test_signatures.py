@@ -8,7 +8,14 @@ import stable_baselines3
 
 import sb3_fer
 
-SAC_FER_DEFAULTS = {"kl_coef": 0.0, "d_kl_max": 5.0, "window_kl": "mean", "kl_form": "full", "kl_scale": "none"}
+SAC_FER_DEFAULTS = {
+    "kl_coef": 0.0,
+    "d_kl_max": 5.0,
+    "window_kl": "mean",
+    "kl_form": "full",
+    "kl_scale": "none",
+    "kl_diagnostics": None,
+}
 
 
 @pytest.mark.parametrize("name, own", [("SAC", SAC_FER_DEFAULTS), ("TD3", {}), ("DDPG", {}), ("DQN", {})])

@@ -20,9 +20,10 @@ def trained(algo, **kwargs):
 
 
 @pytest.mark.parametrize(("ours", "stock"), PAIRS, ids=lambda cls: cls.__module__.split(".")[0])
-@pytest.mark.parametrize("buffer", ["uniform", "cer"])
+@pytest.mark.parametrize("buffer", ["uniform", "cer", "fer"])  # fer: the window alone, sb3_fer.SAC's default
 def test_loop_is_stock_loop(ours, stock, buffer):
-    kwargs = {"replay_buffer_class": ReplayBuffer if buffer == "uniform" else sb3_fer.CERReplayBuffer}
+    classes = {"uniform": ReplayBuffer, "cer": sb3_fer.CERReplayBuffer, "fer": sb3_fer.FERReplayBuffer}
+    kwargs = {"replay_buffer_class": classes[buffer]}
     if stock is sb3.SAC:
         kwargs["target_update_interval"] = 2  # the loop's less common branch too
     a, b = trained(ours, **kwargs), trained(stock, **kwargs)

@@ -22,13 +22,15 @@ from sb3_fer.sac_fer_options import SACFEROptions
 class SAC(ReplayHooks, StockSAC):
     """``stable_baselines3.SAC`` that knows FER, PER and LAP buffers; with any other it *is* stock SAC.
 
-    With a ``FERReplayBuffer`` it stores the actor's pre-tanh Gaussian for every collected transition
-    and logs the KL diagnostics (``fer/kl_*``). By default that is all: FER's window alone, the
-    package's default since issue #11 (``docs/sac-fer-variants.md``). With ``kl_coef > 0`` it adds
-    ``-kl_coef * min(KL(pi_current || pi_old), d_kl_max)`` per sample to the actor loss (eq. 18), and
-    with the buffer's ``d_kl_mid`` set it reports each batch's KL statistic (``window_kl``) to the
-    buffer for the local window adjustment (eq. 17): the paper's method is ``kl_coef=1`` with
-    ``d_kl_mid=1`` (``sb3_fer.zoo.variants.variant_kwargs("fer-paper")``).
+    With a ``FERReplayBuffer`` and the defaults it is FER's window alone, the package's default since
+    issue #11 (``docs/sac-fer-variants.md``), and its update is stock SAC's: nothing KL-related is
+    stored or computed. With ``kl_coef > 0`` it adds ``-kl_coef * min(KL(pi_current || pi_old),
+    d_kl_max)`` per sample to the actor loss (eq. 18), and with the buffer's ``d_kl_mid`` set it
+    reports each batch's KL statistic (``window_kl``) to the buffer for the local window adjustment
+    (eq. 17): the paper's method is ``kl_coef=1`` with ``d_kl_mid=1``
+    (``sb3_fer.zoo.variants.variant_kwargs("fer-paper")``). Either makes it store the actor's pre-tanh
+    Gaussian with every collected transition, and log the KL diagnostics (``fer/kl_*``) unless
+    ``kl_diagnostics=False``; ``kl_diagnostics=True`` stores and logs them for the window alone too.
     With a prioritized buffer (``PERReplayBuffer``) it weights the critic loss by the IS weights,
     feeds ``mean_i |Q_i - y|`` back as priorities and anneals ``beta`` to 1 over the run. With a
     ``LAPReplayBuffer`` it takes LAP's Huber loss (halved, as SB3's SAC halves its squared loss), no
@@ -61,19 +63,22 @@ class SAC(ReplayHooks, StockSAC):
         if not isinstance(buffer, (FERReplayBuffer, FERDictReplayBuffer)):
             self._warn_unused_kl_arguments()
             return
-        needs_kl = self.fer_options.has_kl_term or buffer.window.d_kl_mid is not None
+        options = self.fer_options
+        needs_kl = options.has_kl_term or buffer.window.d_kl_mid is not None or options.kl_diagnostics is True
         if needs_kl and isinstance(buffer, FERDictReplayBuffer):
             raise ValueError(
                 "FERDictReplayBuffer stores no behaviour policy, so the KL term cannot be computed: pass "
-                "kl_coef=0 and replay_buffer_kwargs={'d_kl_mid': None} to use it with sb3_fer.SAC"
+                "kl_coef=0 and replay_buffer_kwargs={'d_kl_mid': None}, and no kl_diagnostics=True, to use "
+                "it with sb3_fer.SAC"
             )
         if needs_kl and self.use_sde:
             raise ValueError(
                 "use_sde=True is not supported with FER's KL term (docs/algorithm.md section 5): pass "
-                "use_sde=False, or kl_coef=0 and replay_buffer_kwargs={'d_kl_mid': None}"
+                "use_sde=False, or kl_coef=0 and replay_buffer_kwargs={'d_kl_mid': None}, and no "
+                "kl_diagnostics=True"
             )
-        # Stored even when neither eq. 17 nor eq. 18 is on, so that the fer/kl_* diagnostics are logged.
-        if isinstance(buffer, FERReplayBuffer) and not self.use_sde and not buffer.stores_behaviour_policy:
+        # Only then: storing it costs an actor forward per env step and two gathers per sample.
+        if needs_kl and isinstance(buffer, FERReplayBuffer) and not buffer.stores_behaviour_policy:
             buffer.enable_behaviour_policy()
         self._mark_kl_reporter()
 
@@ -84,7 +89,7 @@ class SAC(ReplayHooks, StockSAC):
         self._mark_kl_reporter()
 
     def _mark_kl_reporter(self) -> None:
-        if self._uses_kl:  # _actor_loss reports one per gradient step: eq. 17 is live
+        if self._uses_kl:  # _actor_loss reports one per gradient step when eq. 17 is live
             cast(FERReplayBuffer, self.replay_buffer).kls_reported = True
 
     def _warn_unused_kl_arguments(self) -> None:
@@ -101,6 +106,24 @@ class SAC(ReplayHooks, StockSAC):
     @property
     def _uses_kl(self) -> bool:
         return isinstance(self.replay_buffer, FERReplayBuffer) and self.replay_buffer.stores_behaviour_policy
+
+    def _kl_options(self) -> SACFEROptions | None:
+        """The options for one ``train()``, or None where it computes no KL (then its update is stock's).
+
+        A KL is computed for eq. 18's term, for eq. 17's report, or for the diagnostics, and only with a
+        buffer that stores the behaviour policy (one loaded from a model that stored it still does).
+        Built once per ``train()``: the attributes do not change within it.
+        """
+        if not self._uses_kl:
+            return None
+        options = self.fer_options
+        if options.has_kl_term or self._reports_kl or options.kl_diagnostics is not False:
+            return options
+        return None
+
+    @property
+    def _reports_kl(self) -> bool:
+        return cast(FERReplayBuffer, self.replay_buffer).window.d_kl_mid is not None
 
     def _store_transition(self, replay_buffer: ReplayBuffer, buffer_action: np.ndarray, *args: Any) -> None:
         if isinstance(replay_buffer, FERReplayBuffer) and replay_buffer.stores_behaviour_policy:
@@ -120,6 +143,7 @@ class SAC(ReplayHooks, StockSAC):
             optimizers += [self.ent_coef_optimizer]
         self._update_learning_rate(optimizers)
         self._start_updates()
+        options = self._kl_options()  # once per train(), not per gradient step
 
         metrics: dict[str, list[float]] = defaultdict(list)
         for gradient_step in range(gradient_steps):
@@ -152,7 +176,7 @@ class SAC(ReplayHooks, StockSAC):
             self._after_critic_step(replay_data, td_errors)
 
             # Actor, J_pi (eq. 18 with a FER buffer).
-            actor_loss = self._actor_loss(replay_data, mean, log_std, actions_pi, log_prob, ent_coef, metrics)
+            actor_loss = self._actor_loss(replay_data, mean, log_std, actions_pi, log_prob, ent_coef, metrics, options)
             metrics["train/actor_loss"].append(actor_loss.item())
             self.actor.optimizer.zero_grad()
             actor_loss.backward()
@@ -194,30 +218,33 @@ class SAC(ReplayHooks, StockSAC):
         log_prob: th.Tensor,
         ent_coef: th.Tensor,
         metrics: dict[str, list[float]],
+        options: SACFEROptions | None = None,
     ) -> th.Tensor:
         """Eq. 18: ``mean(alpha log pi(a~|s) - min_i Q_i(s, a~) - kl_coef * min(KL(pi || pi_old), D_max))``.
 
-        Without a FER buffer storing the behaviour policy the KL part is absent: SAC's own ``J_pi``.
-        With one, a statistic of the batch's KLs (``window_kl``; the paper's is the mean) is also
-        reported to the buffer, which sizes its next window from it (eq. 17).
+        With ``options`` None (``_kl_options``) no KL is computed: SAC's own ``J_pi``. Otherwise the
+        KL part is there with ``kl_coef > 0``; with the buffer's ``d_kl_mid`` set a statistic of the
+        batch's KLs (``window_kl``; the paper's is the mean) is reported to the buffer, which sizes its
+        next window from it (eq. 17); and unless ``kl_diagnostics=False`` the ``fer/kl_*`` are logged.
         """
         q_values_pi = th.cat(self.critic(replay_data.observations, actions_pi), dim=1)
         min_qf_pi, _ = th.min(q_values_pi, dim=1, keepdim=True)
         per_sample_loss = ent_coef * log_prob - min_qf_pi
-        if self._uses_kl:
-            options = self.fer_options
+        if options is not None:
             kl = diagonal_gaussian_kl(mean, log_std, replay_data.behaviour_mean, replay_data.behaviour_log_std)
             detached = kl.detach()
-            batch_kl = detached.mean().item()
-            if options.window_kl == "median":
-                reported = detached.median().item()
-            elif options.window_kl == "clamped_mean":
-                reported = detached.clamp(max=options.d_kl_max).mean().item()
-            else:
-                reported = batch_kl
-            self.replay_buffer.report_kl(max(reported, 0.0))  # float rounding can take a zero KL below 0
-            for key, value in _kl_statistics(detached, max(batch_kl, 0.0), log_std.detach(), options.d_kl_max).items():
-                metrics[key].append(value)
+            diagnostics = options.kl_diagnostics is not False
+            if self._reports_kl:
+                if options.window_kl == "median":
+                    reported = detached.median().item()
+                elif options.window_kl == "clamped_mean":
+                    reported = detached.clamp(max=options.d_kl_max).mean().item()
+                else:
+                    reported = detached.mean().item()
+                self.replay_buffer.report_kl(max(reported, 0.0))  # float rounding can take a zero KL below 0
+            if diagnostics:
+                for key, value in _kl_statistics(detached, log_std.detach(), options.d_kl_max).items():
+                    metrics[key].append(value)
             if options.kl_coef > 0:
                 distance = kl
                 if options.kl_form == "mean_only":
@@ -226,7 +253,8 @@ class SAC(ReplayHooks, StockSAC):
                 # Clamped per sample, then averaged: no gradient pushes a sample past D_max.
                 kl_term = kl_distance_term(distance, coef, options.d_kl_max)
                 per_sample_loss = per_sample_loss - kl_term
-                metrics["fer/kl_term"].append(kl_term.mean().item())
+                if diagnostics:
+                    metrics["fer/kl_term"].append(kl_term.mean().item())
         return per_sample_loss.mean()
 
 
@@ -241,7 +269,7 @@ SAC.__init__.__signature__ = inspect.Signature(  # type: ignore[attr-defined]
 SAC.__doc__ = f"{(SAC.__doc__ or '').rstrip()}\n{SACFEROptions.documentation()}"
 
 
-def _kl_statistics(kl: th.Tensor, kl_mean: float, log_std: th.Tensor, d_kl_max: float) -> dict[str, float]:
+def _kl_statistics(kl: th.Tensor, log_std: th.Tensor, d_kl_max: float) -> dict[str, float]:
     """Diagnostics of one batch: its per-sample KL distribution and the current policy's width.
 
     ``kl`` has shape ``(batch,)``; ``log_std`` ``(batch, action_dim)``. The mean is what eq. 17 sees;
@@ -249,7 +277,7 @@ def _kl_statistics(kl: th.Tensor, kl_mean: float, log_std: th.Tensor, d_kl_max: 
     the eq. 18 clamp has already switched off.
     """
     return {
-        "fer/kl_mean": kl_mean,
+        "fer/kl_mean": max(kl.mean().item(), 0.0),  # float rounding can take a zero KL below 0
         "fer/kl_median": kl.median().item(),
         "fer/kl_clamped_fraction": (kl >= d_kl_max).float().mean().item(),
         "fer/log_std_mean": log_std.mean().item(),

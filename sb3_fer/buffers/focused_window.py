@@ -64,6 +64,9 @@ def truncated_half_normal_ages(n: int, sigma: float, size: int, rng: np.random.G
 class FocusedWindow:
     """Standard deviation of the FER window, with the optional KL-driven local adjustment.
 
+    With ``d_kl_mid="auto"`` the median of the recent KLs is taken once per report, not per ``sigma``
+    read (every ``sample()`` and the logged scalars read it).
+
     Parameters
     ----------
     beta1 : float
@@ -78,6 +81,9 @@ class FocusedWindow:
     kl_window : int
         Number of recent batch KLs the ``"auto"`` median is taken over.
     """
+
+    # A class attribute, so that a window pickled before the cache existed loads with it (empty).
+    _median_kl: float | None = None
 
     def __init__(
         self,
@@ -115,7 +121,9 @@ class FocusedWindow:
         if self.d_kl_mid is None or self._n_reports == 0:
             return None
         if self.d_kl_mid == "auto":
-            return float(np.median(self._recent_kls[: min(self._n_reports, self.kl_window)]))
+            if self._median_kl is None:  # emptied by each report
+                self._median_kl = float(np.median(self._recent_kls[: min(self._n_reports, self.kl_window)]))
+            return self._median_kl
         return cast(float, self.d_kl_mid)  # neither None nor "auto": __init__ made it a float
 
     def report_kl(self, batch_kl: float) -> None:
@@ -123,6 +131,7 @@ class FocusedWindow:
         batch_kl = check_number("batch_kl", batch_kl, 0.0)
         self._recent_kls[self._n_reports % self.kl_window] = batch_kl
         self._n_reports += 1
+        self._median_kl = None
         self.kl = batch_kl if self.kl is None else self.kl + self.kl_smoothing * (batch_kl - self.kl)
 
     def ratio(self) -> float:

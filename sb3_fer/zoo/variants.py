@@ -1,11 +1,12 @@
 """Named variants of SAC-FER: which of the paper's three parts (window, eq. 17, eq. 18) are on.
 
 A variant is used wherever a buffer name is (``sb3-fer train --buffer``, ``sb3-fer bench --buffers``):
-it selects its buffer, sets every SAC-FER option of ``sb3_fer.SAC`` (so that it means the same whatever
-the defaults are) and the buffer keys it names, on top of the entry's own values (so ``beta1`` comes
-from the entry unless the variant fixes it). ``fer-paper`` is the paper's method; ``fer-window``
-equals the package's ``fer`` entries as shipped (the default since issue #11); the others are the
-ablation arms and repair candidates of ``docs/sac-fer-variants.md``.
+it selects its buffer, sets every SAC-FER option of ``sb3_fer.SAC`` that can change the learning (so
+that it means the same whatever the defaults are; not ``kl_diagnostics``) and the buffer keys it
+names, on top of the entry's own values (so ``beta1`` comes from the entry unless the variant fixes
+it). ``fer-paper`` is the paper's method; ``fer-window`` equals the package's ``fer`` entries as
+shipped (the default since issue #11); the others are the ablation arms and repair candidates of
+``docs/sac-fer-variants.md``.
 """
 
 from __future__ import annotations
@@ -33,7 +34,9 @@ _UNNAMED_OPTIONS = {"d_kl_max": 5.0, "window_kl": "mean", "kl_form": "full", "kl
 
 
 def _sac(kl_coef: float, **named: Any) -> dict[str, Any]:
-    """Every SAC-FER option (``SACFEROptions``), checked: ``kl_coef``, ``named``, the rest ``_UNNAMED_OPTIONS``.
+    """Every SAC-FER option that can change the learning (``SACFEROptions.learning_names``), checked:
+    ``kl_coef``, ``named``, the rest ``_UNNAMED_OPTIONS``. The diagnostic ones (``kl_diagnostics``) are
+    left to the entry, ``-params`` or their default.
 
     Raises
     ------
@@ -42,10 +45,10 @@ def _sac(kl_coef: float, **named: Any) -> dict[str, Any]:
         so that a new option cannot silently take its default in every variant.
     """
     values = {"kl_coef": kl_coef, **_UNNAMED_OPTIONS, **named}
-    missing = set(SACFEROptions.names()) - values.keys()
+    missing = set(SACFEROptions.learning_names()) - values.keys()
     if missing:
         raise TypeError(f"no value for SAC-FER option(s) {sorted(missing)} in the variants: add to _UNNAMED_OPTIONS")
-    return SACFEROptions(**values).as_kwargs()
+    return {name: value for name, value in SACFEROptions(**values).as_kwargs().items() if name in values}
 
 
 VARIANTS: dict[str, Variant] = {

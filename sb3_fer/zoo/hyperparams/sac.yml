@@ -4,7 +4,8 @@
 # (uniform, fer, per, ere, cer, tgeom, lap, cuer); its `replay_buffer_kwargs` apply only to that buffer.
 # The `fer` entries are the package's default SAC-FER, FER's window alone (`d_kl_mid=None`, `kl_coef: 0.0`;
 # benchmarks/RESULTS.md section 5). The paper's method (eq. 17 and eq. 18 on) is `--buffer fer-paper`;
-# `kl_coef`, `d_kl_max`, `window_kl`, `kl_form` and `kl_scale` are sb3_fer.SAC's (FER buffer only).
+# `kl_coef`, `d_kl_max`, `window_kl`, `kl_form`, `kl_scale` and `kl_diagnostics` are sb3_fer.SAC's (FER
+# buffer only; `kl_diagnostics: true` logs the fer/kl_* diagnostics with the window alone, docs/algorithm.md).
 # For rl_zoo3 itself use the Python modules: `-conf sb3_fer.zoo.sac` (same content, real classes).
 # rl_zoo3 builds stock SB3 SAC, so that module drops kl_coef and d_kl_max: FER sampling, no KL term.
 #
