@@ -152,9 +152,19 @@ def test_jobs_1_prints_each_evaluation_and_run_as_it_finishes(tmp_path):
     for run, index in ((first, 3), (second, 7)):
         summary = schema.read_summary(out, run)
         assert progress[index] == (
-            f"done {run}: final return {summary['final_return']:.1f}, wall {summary['wall']:.1f}s, "
+            f"done {run}: last evaluation {summary['last_evaluation_return']:.1f}, wall {summary['wall']:.1f}s, "
             f"{summary['env_steps_per_second']:.1f} env steps/s"
         )
+
+
+@pytest.mark.parametrize("key", ["last_evaluation_return", "final_return"])  # final_return: older summaries
+def test_the_done_line_calls_the_last_evaluation_so(key, capsys):
+    from sb3_fer.benchmark.runner import _print_done
+
+    _print_done({"run_id": "Pendulum-v1__sac__fer__seed0", key: -522.64, "wall": 9.0, "env_steps_per_second": 50.0})
+    assert capsys.readouterr().out == (
+        "done Pendulum-v1__sac__fer__seed0: last evaluation -522.6, wall 9.0s, 50.0 env steps/s\n"
+    )
 
 
 def test_version_notes_name_each_env_and_package_whose_runs_differ(tmp_path):

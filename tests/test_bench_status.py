@@ -26,7 +26,7 @@ def test_finished_to_restart_and_not_started(tmp_path):
     )
     got = {status.run_id: status for status in grid_status(specs(), tmp_path)}
     assert [status.state for status in got.values()] == [FINISHED, RESTART, NOT_STARTED, NOT_STARTED]
-    assert (got[finished].final_return, got[finished].last_step) == (-150.25, 1000)
+    assert (got[finished].last_evaluation, got[finished].last_step) == (-150.25, 1000)
     assert got["Pendulum-v1__sac__fer__seed0"].last_step == 500
     assert got["Pendulum-v1__sac__fer__seed1"].last_step is None
 
@@ -38,3 +38,21 @@ def test_a_directory_that_does_not_exist_is_all_not_started(tmp_path, capsys):
     out = capsys.readouterr().out.splitlines()
     assert out[-1] == f"{tmp_path / 'missing'}: 4 runs; 4 not started"
     assert not (tmp_path / "missing").exists()
+
+
+def test_finished_runs_show_their_last_evaluation_by_that_name_in_old_and_new_summaries(tmp_path, capsys):
+    (tmp_path / "runs").mkdir()
+    old, new = "Pendulum-v1__sac__uniform__seed0", "Pendulum-v1__sac__fer__seed0"
+    # Summaries written before the field had its name call the last evaluation final_return.
+    (tmp_path / "runs" / f"{old}.json").write_text(json.dumps({"run_id": old, "final_return": -150.25}))
+    (tmp_path / "runs" / f"{new}.json").write_text(json.dumps({"run_id": new, "last_evaluation_return": -99.5}))
+    got = {status.run_id: status.last_evaluation for status in grid_status(specs(), tmp_path)}
+    assert (got[old], got[new]) == (-150.25, -99.5)
+    argv = ["bench", "--env", "Pendulum-v1", "--buffers", "uniform", "fer", "--seeds", "1", "-n", "1000"]
+    assert main([*argv, "--eval-freq", "500", "-o", str(tmp_path), "--status"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[:2] == [
+        f"{old}  finished     last evaluation -150.2",
+        f"{new}      finished     last evaluation -99.5",
+    ]
+    assert "final return" not in "\n".join(lines)  # the report's name for the mean of the last evaluations

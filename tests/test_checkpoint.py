@@ -276,6 +276,47 @@ def test_a_checkpoint_cut_mid_write_is_never_loaded(tmp_path):
     assert list_checkpoints(tmp_path) == [(500, third)]
 
 
+def _damaged_checkpoint(root, step=400):
+    """A ``step-*`` directory whose file no longer matches its manifest."""
+    path = write_checkpoint(root, step, lambda directory: (directory / "data.bin").write_bytes(b"d" * 100))
+    (path / "data.bin").write_bytes(b"d" * 99)
+    return path
+
+
+def test_a_damaged_checkpoint_is_warned_of_once_in_one_line(tmp_path):
+    damaged = _damaged_checkpoint(tmp_path)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")  # no filter of Python's may hide a repeat
+        for _ in range(3):  # a run lists its checkpoints to resume, to compare settings, to prune
+            assert latest_checkpoint(tmp_path) is None and list_checkpoints(tmp_path) == []
+    assert [str(w.message) for w in caught] == [
+        f"skipping damaged checkpoint {damaged} (its files do not match MANIFEST.json)"
+    ]
+    (warning,) = caught
+    shown = warnings.formatwarning(warning.message, warning.category, warning.filename, warning.lineno, warning.line)
+    assert len(shown.splitlines()) == 1, shown  # no source line echoed under it
+    other = _damaged_checkpoint(tmp_path, 500)  # another damaged one is warned of in turn
+    with pytest.warns(UserWarning, match="damaged checkpoint") as again:
+        list_checkpoints(tmp_path)
+    assert [str(w.message) for w in again] == [
+        f"skipping damaged checkpoint {other} (its files do not match MANIFEST.json)"
+    ]
+
+
+def test_a_parallel_bench_says_once_that_it_skips_a_damaged_checkpoint(tmp_path, capfd):
+    out = tmp_path / "out"
+    _damaged_checkpoint(out / "checkpoints" / "Pendulum-v1__sac__uniform__seed0")
+    argv = [
+        "bench", "--algo", "sac", "--env", "Pendulum-v1", "--buffers", "uniform", "--seeds", "1", "-n", "400",
+        "--eval-freq", "200", "--eval-episodes", "1", "--checkpoint-freq", "150", "--jobs", "2", "-o", str(out),
+        "-params", "learning_starts:100", "batch_size:32", "policy_kwargs:dict(net_arch=[16])",
+    ]  # fmt: skip
+    assert main(argv) == 0  # the planning process and the run's own both look for its checkpoints
+    err = capfd.readouterr().err
+    assert err.count("skipping damaged checkpoint") == 1, err
+    assert "list_checkpoints(" not in err and "latest_checkpoint(" not in err  # no source line echoed
+
+
 def test_train_rerun_resumes_the_unfinished_run_to_the_same_model(tmp_path, capsys):
     from stable_baselines3 import SAC
 
@@ -341,7 +382,7 @@ def test_sigterm_to_a_parallel_bench_reaches_every_run_and_starts_no_queued_one(
             assert re.fullmatch(rf"resumable +resumes at step {step}(; .*)?", lines[run]), lines[run]
             assert re.fullmatch(r"to restart +evaluated to \d+; a rerun starts it at step 0", restart[run])
         else:
-            assert lines[run].startswith("finished     final return ") and restart[run] == lines[run]
+            assert lines[run].startswith("finished     last evaluation ") and restart[run] == lines[run]
     assert [lines[run] for run in sorted(lines) if "seed1" in run] == ["not started"] * 2
     assert tree() == before
     assert main(argv(out)) == 0

@@ -90,3 +90,94 @@ def test_lazy_names_are_the_subpackages_objects():
 
 def test_parser_algorithms_are_the_package_algorithms():
     assert ALGORITHMS == tuple(sorted(ALGOS))
+
+
+# Runs `sb3-fer ARGS` in-process and reports its exit code, its stderr and which of LOADED it imported.
+LOADED = (*HEAVY, "pandas", "scipy", "matplotlib", "optuna", "gymnasium")
+ERROR_PROBE = f"""
+import contextlib, io, json, sys
+import sb3_fer.cli.main as cli
+with contextlib.redirect_stderr(io.StringIO()) as err:
+    try:
+        code = cli.main(sys.argv[1:])
+    except SystemExit as stop:
+        code = stop.code
+print(json.dumps({{"code": code, "err": err.getvalue(), "loaded": [m for m in {LOADED!r} if m in sys.modules]}}))
+"""
+TRAIN = ["train", "--algo", "sac", "--env", "Pendulum-v1"]
+TUNE = ["tune", "--algo", "sac", "--env", "Pendulum-v1", "-n", "100", "--n-trials", "1"]
+BENCH = ["bench", "--env", "Pendulum-v1", "-n", "1000", "--eval-freq", "500", "-o", "out"]
+
+
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        ([*TRAIN, "-n", "-5"], "--n-timesteps must be >= 1, got -5"),
+        ([*TRAIN, "--checkpoint-freq", "-1"], "--checkpoint-freq must be >= 0"),
+        ([*TRAIN, "--seed", "-1"], "--seed must be >= 0, got -1"),
+        ([*TRAIN, "--device", "foo"], "--device must be a torch device"),
+        ([*TRAIN, "--buffer", "nope"], "--buffer: unknown buffer 'nope'"),
+        ([*TUNE, "--n-evaluations", "0"], "--n-evaluations must be positive, got 0"),
+        ([*TUNE, "-v", "7"], "-v/--verbose must be 0, 1 or 2, got 7"),
+        ([*BENCH, "--jobs", "0"], "--jobs must be >= 1, got 0"),
+        ([*BENCH, "--buffers", "nope"], "--buffers: unknown buffer 'nope'"),
+        ([*BENCH, "--gpus-per-run", "1"], "--gpus-per-run needs --ray"),
+        (["report", "no-such-dir", "-o", "out", "--final-evals", "0"], "final_evals must be >= 1, got 0"),
+        (["report", "no-such-dir", "-o", "out"], "no-such-dir: no such directory"),
+        (["sampling-frequency", "-N", "5"], "--n-rows must be >= 10, got 5"),
+        (["sampling-frequency", "--samplers", "nope"], "unknown sampler 'nope'"),
+    ],
+    ids=lambda value: " ".join(value) if isinstance(value, list) else "",
+)
+def test_flag_errors_exit_2_before_torch_sb3_pandas_or_matplotlib_load(tmp_path, argv, message):
+    """What the flags alone tell is said before the seconds those imports take (3 s for `train -n -5`)."""
+    done = subprocess.run(
+        [sys.executable, "-c", ERROR_PROBE, *argv],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=True,
+        cwd=tmp_path,
+    )
+    result = json.loads(done.stdout.splitlines()[-1])
+    assert result["code"] == 2
+    assert len(result["err"].splitlines()) == 1 and message in result["err"], result["err"]
+    assert result["loaded"] == [], f"sb3-fer {' '.join(argv)} imported {result['loaded']} before refusing"
+
+
+def test_the_lists_the_flags_are_checked_against_are_the_packages():
+    import torch
+
+    from sb3_fer.buffers import buffer_names
+    from sb3_fer.cli.common import BUFFERS, TORCH_DEVICE_TYPES
+    from sb3_fer.cli.sampling_frequency import SAMPLERS
+    from sb3_fer.diagnostics import AGE_SAMPLERS
+
+    assert list(BUFFERS) == buffer_names()
+    assert SAMPLERS == tuple(sorted(AGE_SAMPLERS))
+    with pytest.raises(RuntimeError, match="Expected one of") as refused:
+        torch.device("no_such_type")
+    listed = str(refused.value).split("Expected one of ")[1].split(" device type")[0]
+    assert TORCH_DEVICE_TYPES == tuple(listed.split(", "))
+
+
+@pytest.mark.parametrize("device", ["cpu", "cuda", "cuda:0", "cuda:12", "mps", "meta", "xpu:1"])
+def test_devices_torch_takes_are_taken(device):
+    import torch
+
+    from sb3_fer.cli.common import check_device
+
+    torch.device(device)
+    check_device(device)
+
+
+@pytest.mark.parametrize("device", ["foo", "CPU", "cuda:01", "cuda:-1", "cuda:0 ", "cuda:1:2", ":0", ""])
+def test_devices_torch_refuses_are_refused(device):
+    import torch
+
+    from sb3_fer.cli.common import check_device
+
+    with pytest.raises(RuntimeError):
+        torch.device(device)
+    with pytest.raises(ValueError, match=f"--device must be a torch device .*, got {device!r}"):
+        check_device(device)

@@ -123,3 +123,25 @@ def test_bad_psi_is_refused_by_name(counter_spaces):
     buffer.psi = 2.0
     buffer.sample(1)
     assert sorted(buffer.tree.get(np.arange(4)).tolist()) == [0.5, 1.0, 1.0, 1.0]
+
+
+def test_psi_reads_the_batch_size_in_use_when_none_was_given(counter_spaces):
+    obs_space, act_space = counter_spaces
+    buffer = CUERReplayBuffer(8, obs_space, act_space)
+    fill_with_counter(buffer, 4)
+    assert buffer.psi is None  # nothing drawn yet: no batch size known
+    buffer.sample(3)
+    assert buffer.psi == 3.0
+    buffer.psi = 5.0
+    buffer.sample(2)
+    assert buffer.psi == 5.0  # a given psi is kept whatever the batch
+    buffer.psi = None
+    assert buffer.psi == 2.0
+
+
+def test_psi_after_training_is_the_models_batch_size():
+    model = SAC(
+        "MlpPolicy", "Pendulum-v1", replay_buffer_class=CUERReplayBuffer, batch_size=16, learning_starts=8, seed=0
+    )
+    model.learn(12)
+    assert model.replay_buffer.psi == 16.0

@@ -20,6 +20,7 @@ import pytest
 import ray  # noqa: F401  (a dev dependency: the test needs it, never skips without it)
 
 from sb3_fer.benchmark.ray_executor import TASK_NAME
+from sb3_fer.benchmark.schema import row_run_id
 from sb3_fer.cli.main import main
 
 GRID = """
@@ -91,6 +92,14 @@ def test_ray_grid_with_a_killed_worker_matches_a_local_jobs_run(ray_head, tmp_pa
     os.kill(pids[0], signal.SIGKILL)
     output, _ = process.communicate(timeout=600)
     assert process.returncode == 0, output[-3000:]
+    # The workers' lines as a local bench prints them: no colour codes, no "(task pid=...)" prefix, and
+    # none held back by Ray's dedup, which takes the runs' lines for one pattern.
+    assert "\x1b[" not in output and "repeated" not in output, output[-3000:]
+    lines = [line[1:].split("] step ") for line in output.splitlines() if line.startswith("[") and "] step " in line]
+    printed = {(run, int(rest.split()[0])) for run, rest in lines}
+    with open(on_ray / "results.csv", newline="") as stream:
+        evaluated = {(row_run_id(row), int(row["step"])) for row in csv.DictReader(stream)}
+    assert printed == evaluated, output[-3000:]
 
     ours, theirs = summaries(on_ray), summaries(local)
     assert sorted(ours) == sorted(theirs) == ["Pendulum-v1__sac__fer__seed0", "Pendulum-v1__sac__uniform__seed0"]

@@ -491,3 +491,16 @@ def test_report_says_plainly_when_a_run_has_no_evaluation_after_learning_started
     # Without the run in progress nothing is wrong, and the report has no warnings section.
     assert main(["report", str(directory), "-o", str(out), "--n-resamples", "200", "--finished-only"]) == 0
     assert "warning" not in capsys.readouterr().err and "## Warnings" not in (out / "summary.md").read_text()
+
+
+def test_cli_lists_every_file_it_writes(tmp_path, capsys):
+    bench = write(tmp_path / "bench", synthetic())
+    rows = [f"EnvA-v0,sac,fer,{seed},{step},fer/sigma_over_n,0.5" for seed in range(5) for step in STEPS]
+    (bench / "diagnostics.csv").write_text(",".join(schema.DIAGNOSTIC_COLUMNS) + "\n" + "\n".join(rows) + "\n")
+    out = tmp_path / "out"
+    assert main(["report", str(bench), "-o", str(out), "--n-resamples", "200"]) == 0
+    (line,) = [line for line in capsys.readouterr().err.splitlines() if line.startswith("wrote ")]
+    written = sorted(path.name for path in out.iterdir())
+    assert "diagnostics_EnvA-v0.png" in written and "curves_EnvB-v0.png" in written
+    prefix, names = line.split(": ", 1)
+    assert prefix == f"wrote {len(written)} files into {out}" and sorted(names.split(", ")) == written

@@ -95,8 +95,9 @@ def test_bench_always_evaluates_the_last_step(tmp_path):
     lines = (out / "results.csv").read_text().splitlines()[1:]
     assert [int(line.split(",")[4]) for line in lines] == [0, 500, 1000, 1300]
     (summary,) = [json.loads(p.read_text(), parse_constant=lambda c: pytest.fail(c)) for p in out.glob("runs/*")]
-    assert math.isfinite(summary["final_return"])
-    assert summary["final_return"] == pytest.approx(float(lines[-1].split(",")[5]), abs=1e-4)
+    assert "final_return" not in summary  # the report's name for the mean of the last evaluations
+    assert math.isfinite(summary["last_evaluation_return"])
+    assert summary["last_evaluation_return"] == pytest.approx(float(lines[-1].split(",")[5]), abs=1e-4)
 
 
 def test_registry_names_are_case_insensitive_and_not_replaced_by_accident():
@@ -306,7 +307,7 @@ def test_stock_algorithms_n_step_buffers_need_the_algorithms_gamma(name):
 
 @pytest.mark.parametrize(
     "verb, flag",
-    [("train", "-f"), ("train", "-tb"), ("bench", "-o"), ("bench", "-o-below")],
+    [("train", "-f"), ("train", "-tb"), ("bench", "-o"), ("bench", "-o-below"), ("report", "-o")],
 )
 def test_an_output_folder_that_cannot_be_one_is_refused_in_one_line(tmp_path, capsys, verb, flag):
     """A file where a folder should be (or under it): named with the flag, exit 2, no OSError traceback."""
@@ -316,6 +317,12 @@ def test_an_output_folder_that_cannot_be_one_is_refused_in_one_line(tmp_path, ca
     if verb == "train":
         folder = ["-f", str(target)] if flag == "-f" else ["-f", str(tmp_path / "logs"), "-tb", str(target)]
         argv = [*TRAIN, *folder]
+    elif verb == "report":
+        (tmp_path / "bench").mkdir()
+        (tmp_path / "bench" / "results.csv").write_text(
+            "env,algo,buffer,seed,step,return,wall\nA,sac,fer,0,0,1.0,0.1\n"
+        )
+        argv = ["report", str(tmp_path / "bench"), "-o", str(target)]
     else:
         argv = ["bench", "--algo", "sac", "--env", "Pendulum-v1", "--buffers", "uniform", "-n", "1200"]
         argv += ["--eval-freq", "600", "-o", str(target)]

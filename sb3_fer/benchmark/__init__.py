@@ -20,7 +20,7 @@ _REPORT_NAMES = {
     "ResultsError": "schema",
     "load_results": "schema",
     "Report": "report",
-    "ReportConfig": "report",
+    "ReportConfig": "report_config",
     "build_report": "report",
     "plot_env_curves": "plots",
     "plot_learning_curves": "plots",

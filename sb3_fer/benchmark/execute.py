@@ -122,7 +122,7 @@ def execute_run(
     checkpoint_root: str | None = None,
 ) -> dict[str, object]:
     """Train one run on ``device``, appending an evaluation row at step 0, every ``eval_freq`` steps
-    and at the last step (whatever ``eval_freq`` is): the final return is always the trained policy's.
+    and at the last step (whatever ``eval_freq`` is): the last evaluation is always the trained policy's.
 
     ``run`` is resolved here when it is a ``RunSpec`` (a spawned process or a Ray task, which receive the
     spec); a ``ResolvedRun`` is trained as resolved (the process that planned the grid, ``--jobs 1``).
@@ -265,7 +265,7 @@ class _Run:
             "run_id": spec.run_id,
             "wall": self.clock.elapsed(),
             "env_steps_per_second": model.num_timesteps / self.clock.learn_seconds(),
-            "final_return": self.clock.last_evaluation[1],
+            "last_evaluation_return": self.clock.last_evaluation[1],
             "learning_starts": model.learning_starts,
             "params_sha256": params_digest(model),
             "resumed_at": self.clock.resumed_at,

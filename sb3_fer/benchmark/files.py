@@ -43,14 +43,20 @@ def locked(out_dir: Path) -> Iterator[None]:
             fcntl.flock(stream, fcntl.LOCK_UN)
 
 
-def resume_steps(out_dir: Path, checkpoint_root: str | Path | None = None) -> dict[str, int]:
-    """Unfinished runs with a complete checkpoint (in ``checkpoint_root``, if given), and the step each resumes from."""
+def resume_steps(
+    out_dir: Path, checkpoint_root: str | Path | None = None, warn_damaged: bool = False
+) -> dict[str, int]:
+    """Unfinished runs with a complete checkpoint (in ``checkpoint_root``, if given), and the step each resumes from.
+
+    A damaged checkpoint is skipped without a warning unless ``warn_damaged``: the process that trains
+    the run (a child, a Ray worker) warns when it looks for one to resume.
+    """
     from sb3_fer.checkpoint import list_checkpoints
 
     finished = finished_run_ids(out_dir)
     steps = {}
     for run_dir in sorted(checkpoints_root(out_dir, checkpoint_root).glob("*")):
-        checkpoints = list_checkpoints(run_dir)
+        checkpoints = list_checkpoints(run_dir, warn_damaged)
         if checkpoints and run_dir.name not in finished:
             steps[run_dir.name] = checkpoints[0][0]
     return steps

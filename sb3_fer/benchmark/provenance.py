@@ -87,7 +87,8 @@ def recorded_settings(summary: dict[str, object]) -> dict[str, object]:
 def _checkpoint_settings(out_dir: Path, run_id: str, checkpoint_root: str | Path | None) -> dict[str, object] | None:
     from sb3_fer.checkpoint import latest_checkpoint, read_manifest
 
-    path = latest_checkpoint(checkpoint_dir(out_dir, run_id, checkpoint_root))
+    # A damaged checkpoint is said by the process that trains the run, once (store.list_checkpoints).
+    path = latest_checkpoint(checkpoint_dir(out_dir, run_id, checkpoint_root), warn_damaged=False)
     if path is None:
         return None
     settings = read_manifest(path)["metadata"].get("settings")

@@ -45,6 +45,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -53,65 +54,9 @@ from sb3_fer.benchmark import efficiency as eff
 from sb3_fer.benchmark import statistics as st
 from sb3_fer.benchmark.aggregate import aggregate_scores
 from sb3_fer.benchmark.pairwise import pairwise_table
+from sb3_fer.benchmark.report_config import ReportConfig
 from sb3_fer.benchmark.results import untrained_warnings
 from sb3_fer.benchmark.schema import ROW_KEY, RUN_KEY, ResultsError, RunLabels
-
-
-@dataclass
-class ReportConfig:
-    """Options of a report; see the module docstring for the definitions they enter.
-
-    Attributes
-    ----------
-    final_evals : int
-        Evaluations averaged into a run's final return, and into each candidate for its collapse peak.
-    collapse_fraction : float
-        ``f`` of the collapse criterion: final return below ``peak - (1 - f) * (peak - first)``.
-    threshold_fraction : float
-        ``f`` of the default threshold ``best - (1 - f) * |best|``.
-    thresholds : dict of str to float
-        Explicit threshold per env id (overrides the default).
-    normalize : dict of str to (float, float)
-        Explicit ``(low, high)`` normalisation per env id.
-    baseline : str
-        Buffer name of the baseline of speed-up and probability of improvement.
-    require_baseline : bool
-        Refuse results without runs of ``baseline`` (a baseline asked for by name), instead of
-        reporting "no baseline" (a report of methods none of which is the default baseline).
-    n_resamples : int
-        Bootstrap replicates of every interval.
-    confidence : float
-        Coverage of every interval.
-    seed : int
-        Seed of the bootstrap generator.
-    """
-
-    final_evals: int = 3
-    collapse_fraction: float = 0.8
-    threshold_fraction: float = 0.8
-    thresholds: dict[str, float] = field(default_factory=dict)
-    normalize: dict[str, tuple[float, float]] = field(default_factory=dict)
-    baseline: str = "uniform"
-    require_baseline: bool = False
-    n_resamples: int = 10_000
-    confidence: float = 0.95
-    seed: int = 0
-
-    def __post_init__(self) -> None:
-        if self.final_evals < 1:
-            raise ValueError(f"final_evals must be >= 1, got {self.final_evals}")
-        if not 0.0 < self.threshold_fraction <= 1.0:
-            raise ValueError(f"threshold_fraction must be in (0, 1], got {self.threshold_fraction}")
-        if self.n_resamples < 100:
-            raise ValueError(f"n_resamples must be >= 100, got {self.n_resamples}")
-        if not 0.0 < self.confidence < 1.0:
-            raise ValueError(f"confidence must be in (0, 1), got {self.confidence}")
-        for env, value in self.thresholds.items():
-            if not math.isfinite(value):
-                raise ValueError(f"threshold of {env} must be finite, got {value}")
-        for env, (low, high) in self.normalize.items():
-            if not (math.isfinite(low) and math.isfinite(high) and low < high):
-                raise ValueError(f"normalisation of {env} needs finite LOW < HIGH, got {low}:{high}")
 
 
 @dataclass
@@ -133,6 +78,8 @@ class Report:
     common_steps: dict[str, np.ndarray]
     warnings: list[str] = field(default_factory=list)
     """What makes some of the numbers meaningless (runs that never evaluated a trained policy), said first."""
+    files: list[Path] = field(default_factory=list)
+    """Every file :func:`sb3_fer.benchmark.writer.write_report` wrote, in the order written (none before)."""
 
 
 def method_order(methods: Sequence[str], baseline: str) -> list[str]:

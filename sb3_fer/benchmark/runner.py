@@ -28,7 +28,13 @@ if TYPE_CHECKING:
 from sb3_fer.benchmark.execute import DEFAULT_CHECKPOINT_FREQ, execute_run
 from sb3_fer.benchmark.files import prune_unfinished_rows
 from sb3_fer.benchmark.provenance import check_finished_settings
-from sb3_fer.benchmark.schema import RUNS_DIR, checkpoints_root, finished_run_ids, read_summary
+from sb3_fer.benchmark.schema import (
+    RUNS_DIR,
+    checkpoints_root,
+    finished_run_ids,
+    read_summary,
+    summary_last_evaluation,
+)
 from sb3_fer.benchmark.spec import RunSpec
 from sb3_fer.checkpoint.callback import TrainingInterrupted
 from sb3_fer.checkpoint.signals import on_stop_signals
@@ -162,9 +168,14 @@ def _run_in_processes(
 
 
 def _print_done(summary: dict[str, object]) -> None:
-    """The line that says a run finished (the same with ``--jobs 1``, ``--jobs N`` and Ray)."""
+    """The line that says a run finished (the same with ``--jobs 1``, ``--jobs N`` and Ray).
+
+    It gives the last evaluation, by that name: the report's final return is the mean of the last
+    evaluations, which a run alone does not know on the report's common grid.
+    """
+    last = summary_last_evaluation(summary)
     print(
-        f"done {summary['run_id']}: final return {summary['final_return']:.1f}, wall {summary['wall']:.1f}s, "
-        f"{summary['env_steps_per_second']:.1f} env steps/s",
+        f"done {summary['run_id']}: last evaluation {'?' if last is None else f'{last:.1f}'}, "
+        f"wall {summary['wall']:.1f}s, {summary['env_steps_per_second']:.1f} env steps/s",
         flush=True,
     )

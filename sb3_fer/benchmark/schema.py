@@ -46,7 +46,7 @@ SUMMARY_FIELDS = (
     "run_id",
     "wall",  # seconds from start to end, resumes included
     "env_steps_per_second",  # over the seconds spent in learn()
-    "final_return",  # the evaluation at the last step
+    "last_evaluation_return",  # the mean return of the evaluation at the last step (not the report's final return)
     "learning_starts",  # the model's: steps of random actions before the first gradient step
     "params_sha256",  # of the final weights (sb3_fer.benchmark.execute.params_digest)
     "resumed_at",  # steps the run resumed at
@@ -54,7 +54,9 @@ SUMMARY_FIELDS = (
     "versions",  # python, CPU model and packages of the process that finished it (provenance.package_versions); noted
 )
 """The keys of ``runs/<run>.json`` as written now. Runs of older versions lack some of them (``learning_starts``,
-``params_sha256``, ``resumed_at``, ``settings``, ``versions``): readers take each with ``.get``."""
+``params_sha256``, ``resumed_at``, ``settings``, ``versions``): readers take each with ``.get``. Older runs also
+name ``last_evaluation_return`` ``final_return``, which is the report's name for the mean of the last evaluations:
+:func:`summary_last_evaluation` reads either."""
 
 _SEPARATOR = "__"
 _SEED_PREFIX = "seed"
@@ -142,6 +144,13 @@ def summaries(out_dir: str | Path) -> Iterator[tuple[Path, dict[str, object]]]:
         yield path, json.loads(path.read_text())
 
 
+def summary_last_evaluation(summary: Mapping[str, object]) -> float | None:
+    """The mean return of the run's last evaluation: ``last_evaluation_return``, or ``final_return`` in the
+    summaries written before it had its name; None when the summary has neither."""
+    value = summary.get("last_evaluation_return", summary.get("final_return"))
+    return float(value) if isinstance(value, int | float) and not isinstance(value, bool) else None
+
+
 def summary_learning_starts(summary: Mapping[str, object]) -> int | None:
     """The run's ``learning_starts``: recorded since issue #24, else its resolved hyperparameters' when they name it,
     else None (unknown: SB3's default applied, or the run predates recorded settings)."""
@@ -224,6 +233,22 @@ def read_results_csv(path: Path) -> tuple[pd.DataFrame, list[str]]:
     return frame.reset_index(drop=True), notes
 
 
+def check_result_dirs(directories: Sequence[str | Path]) -> None:
+    """Refuse an empty list, or a path that is not a directory with a ``results.csv``, naming it.
+
+    Raises
+    ------
+    ResultsError
+    """
+    if not directories:
+        raise ResultsError("give at least one result directory")
+    for directory in map(Path, directories):
+        if not directory.is_dir():
+            raise ResultsError(f"{directory}: {'not a directory' if directory.exists() else 'no such directory'}")
+        if not (directory / RESULTS_CSV).is_file():
+            raise ResultsError(f"{directory} has no {RESULTS_CSV}")
+
+
 def load_results(directories: Sequence[str | Path], finished_only: bool = False) -> tuple[pd.DataFrame, list[str]]:
     """Concatenate the ``results.csv`` of every directory and drop repeated ``(env, algo, buffer, seed, step)``.
 
@@ -241,15 +266,10 @@ def load_results(directories: Sequence[str | Path], finished_only: bool = False)
     """
     import pandas as pd
 
-    if not directories:
-        raise ResultsError("give at least one result directory")
+    check_result_dirs(directories)
     frames, notes = [], []
     for order, directory in enumerate(map(Path, directories)):
-        if not directory.is_dir():
-            raise ResultsError(f"{directory}: {'not a directory' if directory.exists() else 'no such directory'}")
         path = directory / RESULTS_CSV
-        if not path.is_file():
-            raise ResultsError(f"{directory} has no {RESULTS_CSV}")
         frame, file_notes = read_results_csv(path)
         if finished_only:
             finished = set()

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from sb3_fer.benchmark.files import resume_steps
-from sb3_fer.benchmark.schema import RESULTS_CSV, read_summary, row_run_id
+from sb3_fer.benchmark.schema import RESULTS_CSV, read_summary, row_run_id, summary_last_evaluation
 from sb3_fer.benchmark.spec import RunSpec
 
 FINISHED, RESUMABLE, RESTART, NOT_STARTED = "finished", "resumable", "to restart", "not started"
@@ -40,15 +40,15 @@ class RunStatus:
         Step of its newest evaluation row, ``None`` without rows.
     resume_step : int or None
         Step of its newest complete checkpoint (resumable runs only).
-    final_return : float or None
-        The summary's final return (finished runs only).
+    last_evaluation : float or None
+        The mean return of the run's last evaluation, from its summary (finished runs only).
     """
 
     run_id: str
     state: str
     last_step: int | None = None
     resume_step: int | None = None
-    final_return: float | None = None
+    last_evaluation: float | None = None
 
 
 def _last_steps(out_dir: Path) -> dict[str, int]:
@@ -94,15 +94,13 @@ def grid_status(
     """
     out = Path(out_dir)
     last = _last_steps(out)
-    resume = resume_steps(out, checkpoint_root) if checkpoint_freq > 0 else {}
+    resume = resume_steps(out, checkpoint_root, warn_damaged=True) if checkpoint_freq > 0 else {}
     statuses = []
     for spec in specs:
         run = spec.run_id
         summary = read_summary(out, run)
         if summary is not None:
-            final = summary.get("final_return")
-            final_return = float(final) if isinstance(final, (int, float)) else None
-            statuses.append(RunStatus(run, FINISHED, last.get(run), None, final_return))
+            statuses.append(RunStatus(run, FINISHED, last.get(run), None, summary_last_evaluation(summary)))
         elif run in resume:
             statuses.append(RunStatus(run, RESUMABLE, last.get(run), resume[run]))
         elif run in last:

@@ -49,7 +49,7 @@ def write_report(
     Returns
     -------
     tuple of (str, Report)
-        The markdown summary and the computed report.
+        The markdown summary and the computed report, with the files written in ``Report.files``.
     """
     results, notes = load_results(directories, finished_only)
     if buffers is not None:
@@ -67,18 +67,26 @@ def write_report(
         raise ResultsError(f"{out_dir} exists and is not a directory")
     out_dir.mkdir(parents=True, exist_ok=True)
     figures = plot_learning_curves(report, out_dir)
-    report.runs.to_csv(out_dir / "runs.csv", index=False)
-    report.final.to_csv(out_dir / "final_returns.csv", index=False)
-    report.efficiency.to_csv(out_dir / "sample_efficiency.csv", index=False)
-    report.aggregate.to_csv(out_dir / "aggregate.csv", index=False)
-    report.pairwise.to_csv(out_dir / "pairwise.csv", index=False)
+    report.files.extend(figures.values())
+    tables = {
+        "runs.csv": report.runs,
+        "final_returns.csv": report.final,
+        "sample_efficiency.csv": report.efficiency,
+        "aggregate.csv": report.aggregate,
+        "pairwise.csv": report.pairwise,
+    }
+    for name, table in tables.items():
+        table.to_csv(out_dir / name, index=False)
+        report.files.append(out_dir / name)
     markdown = render_markdown(report, figures, settings)
     diagnostics = load_diagnostics(directories)
     methods = method_order(report.results["method"], report.config.baseline)
     diagnostic_figures = plot_diagnostics(report.results, diagnostics, methods, out_dir)
+    report.files.extend(diagnostic_figures.values())
     if diagnostic_figures:
         markdown += "\n## Training diagnostics\n\n" + "".join(
             f"![{env} diagnostics]({path.name})\n\n" for env, path in diagnostic_figures.items()
         )
     (out_dir / "summary.md").write_text(markdown, encoding="utf-8")
+    report.files.append(out_dir / "summary.md")
     return markdown, report

@@ -67,16 +67,29 @@ class CUERReplayBuffer(SumTreeReplayBuffer):
     def __init__(self, *args: Any, psi: float | None = None, **kwargs: Any) -> None:
         check_buffer_arguments("CUERReplayBuffer", args, kwargs)
         self.psi = psi
+        self._batch_size: int | None = None
         super().__init__(*args, **kwargs)
 
     @property
     def psi(self) -> float | None:
-        """Draws over which a priority falls to ``(1 - 1/psi) ** psi``; None: the batch size."""
-        return self._psi
+        """Draws over which a priority falls to ``(1 - 1/psi) ** psi``: the value given, else the batch size
+        of the latest ``sample()`` (None before the first)."""
+        if self._psi is not None:
+            return self._psi
+        # getattr: buffers pickled before the batch size was kept (checkpoints, saved replay buffers) lack it.
+        batch_size = getattr(self, "_batch_size", None)
+        return None if batch_size is None else float(batch_size)
 
     @psi.setter
     def psi(self, value: float | None) -> None:
+        """``None``: the batch size of each ``sample()`` call."""
         self._psi = None if value is None else check_number("psi", value, 1.0, low_inclusive=False)
+
+    def _decay(self, batch_size: int) -> float:
+        """``cuer_decay`` for a batch of ``batch_size``, which becomes ``psi``'s value when none was given."""
+        factor = cuer_decay(batch_size, self._psi)
+        self._batch_size = batch_size
+        return factor
 
     def decay_drawn(self, leaves: np.ndarray, batch_size: int) -> None:
         """Multiply the priority of each drawn leaf by ``(psi - 1) / psi``, once per occurrence.
@@ -88,7 +101,7 @@ class CUERReplayBuffer(SumTreeReplayBuffer):
         batch_size : int
             The batch's size, which is ``psi`` when ``psi`` is None.
         """
-        self.tree.scale(leaves, cuer_decay(batch_size, self.psi), floor=MIN_PRIORITY)
+        self.tree.scale(leaves, self._decay(batch_size), floor=MIN_PRIORITY)
 
     def sample(  # type: ignore[override]
         self, batch_size: int, env: VecNormalize | None = None
@@ -107,7 +120,7 @@ class CUERReplayBuffer(SumTreeReplayBuffer):
         PrioritizedReplayBufferSamples
             The batch, drawn with the priorities held before this call; ``weights`` all ones.
         """
-        factor = cuer_decay(batch_size, self.psi)  # refuse a batch it cannot decay before drawing it
+        factor = self._decay(batch_size)  # refuse a batch it cannot decay before drawing it
         leaves, _ = self._draw(batch_size)
         self.tree._scale(leaves, factor, MIN_PRIORITY)  # decay_drawn without its checks: the tree drew them
         weights = np.ones((leaves.shape[0], 1), dtype=np.float32)

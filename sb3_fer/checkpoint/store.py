@@ -12,7 +12,7 @@ Invariants
   ``ROOT`` too. A kill at any moment leaves the previous checkpoints and at most one ``.partial-*``
   directory, never a partial ``step-*`` one.
 - A ``step-*`` directory whose files do not match its manifest (a damaged disk, a hand edit) is
-  skipped with a warning, never loaded.
+  skipped, never loaded, with one warning per process however often the checkpoints are listed.
 - Pruning removes old complete checkpoints only after a newer one is complete.
 """
 
@@ -47,23 +47,49 @@ def _manifest_matches(directory: Path) -> bool:
         return False
 
 
-def list_checkpoints(root: Path) -> list[tuple[int, Path]]:
-    """The complete checkpoints under ``root`` as ``(step, path)``, newest first."""
+# The damaged checkpoints this process has warned of (resolved paths).
+_WARNED_DAMAGED: set[Path] = set()
+
+
+def _warn_damaged(path: Path) -> None:
+    """Warn once of the damaged checkpoint ``path``: a run lists its checkpoints several times (resume,
+    provenance, pruning), and each listing would repeat it."""
+    key = path.resolve()
+    if key in _WARNED_DAMAGED:
+        return
+    _WARNED_DAMAGED.add(key)
+    # warn_explicit at line 0: no caller's source line is echoed under the message, which says all.
+    warnings.warn_explicit(
+        f"skipping damaged checkpoint {path} (its files do not match {MANIFEST})",
+        UserWarning,
+        filename=__file__,
+        lineno=0,
+        module=__name__,
+    )
+
+
+def list_checkpoints(root: Path, warn_damaged: bool = True) -> list[tuple[int, Path]]:
+    """The complete checkpoints under ``root`` as ``(step, path)``, newest first.
+
+    A damaged one is left out, with a warning (once per process) unless not ``warn_damaged``: a bench
+    planning its runs leaves the warning to the process that trains the run, so that it is said once.
+    """
     found = []
     for path in Path(root).glob("step-*"):
         match = _STEP_DIR.fullmatch(path.name)
         if match is None or not path.is_dir():
             continue
         if not _manifest_matches(path):
-            warnings.warn(f"skipping damaged checkpoint {path} (its files do not match {MANIFEST})", stacklevel=2)
+            if warn_damaged:
+                _warn_damaged(path)
             continue
         found.append((int(match.group(1)), path))
     return sorted(found, reverse=True)
 
 
-def latest_checkpoint(root: Path) -> Path | None:
-    """The newest complete checkpoint under ``root``, or None."""
-    checkpoints = list_checkpoints(root)
+def latest_checkpoint(root: Path, warn_damaged: bool = True) -> Path | None:
+    """The newest complete checkpoint under ``root``, or None (``warn_damaged``: :func:`list_checkpoints`'s)."""
+    checkpoints = list_checkpoints(root, warn_damaged)
     return checkpoints[0][1] if checkpoints else None
 
 

@@ -17,6 +17,7 @@ from sb3_fer.cli.common import (
     add_eval_episodes_argument,
     add_n_timesteps_argument,
     add_params_argument,
+    check_buffer_names,
     check_output_dir,
 )
 from sb3_fer.cli.errors import UserError
@@ -115,7 +116,7 @@ def _status_detail(status: RunStatus) -> str:
     from sb3_fer.benchmark.status import FINISHED, RESUMABLE
 
     if status.state == FINISHED:
-        return "" if status.final_return is None else f"final return {status.final_return:.1f}"
+        return "" if status.last_evaluation is None else f"last evaluation {status.last_evaluation:.1f}"
     if status.state == RESUMABLE:
         redone = (
             f"; its evaluations after it, to {status.last_step}, are redone"
@@ -171,20 +172,12 @@ def resolve_grid_flags(args: argparse.Namespace) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from sb3_fer.benchmark.runner import plan_runs, run_benchmark
-    from sb3_fer.buffers import buffer_names
-    from sb3_fer.checkpoint import TrainingInterrupted
-    from sb3_fer.zoo.variants import get_variant, variant_names
-
     resolve_grid_flags(args)
     if not args.status:  # --status reads what is there, and a directory that cannot exist has nothing
         check_output_dir("-o/--output", args.output)
-    for name in args.buffers:
-        if name not in buffer_names() and get_variant(name) is None:
-            raise UserError(
-                f"unknown buffer {name!r}; choose from {', '.join(buffer_names())} "
-                f"or the SAC-FER variants {', '.join(variant_names())}"
-            )
+    check_buffer_names(
+        "--buffers" if args.grid is None else f"buffers of {args.grid}", args.buffers, case_sensitive=True
+    )
     for flag, value in (
         ("--seeds", args.seeds if isinstance(args.seeds, int) else 1),  # a grid's list is checked already
         ("-n", args.n_timesteps),
@@ -211,17 +204,19 @@ def run(args: argparse.Namespace) -> int:
             raise UserError(f"--checkpoint-dir {args.checkpoint_dir} has no effect with --checkpoint-freq 0")
         if not args.status:
             check_output_dir("--checkpoint-dir", args.checkpoint_dir)
-    ray = None
     if args.ray is not None:
-        from sb3_fer.benchmark.ray_executor import RayOptions
-
         if args.jobs != 1:
             raise UserError("--jobs is for local runs; with --ray, Ray runs as many as the cluster has CPUs")
         if args.gpus_per_run < 0:
             raise UserError(f"--gpus-per-run must be >= 0, got {args.gpus_per_run}")
-        ray = RayOptions(address=args.ray or None, gpus_per_run=args.gpus_per_run)
     elif args.gpus_per_run:
         raise UserError("--gpus-per-run needs --ray (local runs train on the CPU)")
+    # Only now: they import torch and SB3 (seconds), which a mistake in the flags must not wait for.
+    from sb3_fer.benchmark.ray_executor import RayOptions
+    from sb3_fer.benchmark.runner import plan_runs, run_benchmark
+    from sb3_fer.checkpoint import TrainingInterrupted
+
+    ray = None if args.ray is None else RayOptions(address=args.ray or None, gpus_per_run=args.gpus_per_run)
     specs = plan_runs(
         args.algo,
         args.env,

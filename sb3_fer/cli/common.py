@@ -12,10 +12,27 @@ from __future__ import annotations
 
 import argparse
 import os
+import re
+import sys
+from collections.abc import Sequence
+from importlib import metadata
 from pathlib import Path
+
+from sb3_fer.cli.errors import UserError
+from sb3_fer.zoo.variants import get_variant, variant_names
 
 # The keys of ``sb3_fer.algorithms.ALGOS`` (tests/test_cli_startup.py keeps the two equal).
 ALGORITHMS = ("ddpg", "dqn", "sac", "td3")
+# The names ``sb3_fer.buffers`` registers, in its order (tests/test_cli_startup.py keeps the two equal): the
+# flags are checked against them before the registry's import, which imports torch.
+BUFFERS = ("uniform", "fer", "ere", "cer", "per", "tgeom", "lap", "cuer")
+# The device types ``torch.device`` accepts, as its error message lists them (tests/test_cli_startup.py
+# keeps the two equal).
+TORCH_DEVICE_TYPES = (
+    *("cpu", "cuda", "ipu", "xpu", "mkldnn", "opengl", "opencl", "ideep", "hip", "ve", "fpga", "maia", "xla"),
+    *("lazy", "vulkan", "mps", "meta", "hpu", "mtia", "privateuseone"),
+)
+_DEVICE = re.compile(r"([a-zA-Z_]+)(?::(0|[1-9][0-9]*))?")  # torch's own pattern: a type, an optional index
 
 PARAMS_HELP = (
     'override hyperparameters, e.g. learning_starts:100 policy_kwargs:"dict(net_arch=[64])" '
@@ -124,15 +141,46 @@ def check_run_arguments(args: argparse.Namespace) -> None:
         raise ValueError(f"--eval-episodes must be >= 1, got {args.eval_episodes}")
     if args.n_envs is not None and args.n_envs < 1:
         raise ValueError(f"--n-envs must be >= 1, got {args.n_envs}")
-    if args.device != "auto":
-        import torch as th  # only here: `sb3-fer --help` must not import it
+    check_device(args.device)
+
+
+def check_device(device: str) -> None:
+    """Refuse a ``--device`` that ``torch.device`` would refuse, without importing torch (seconds).
+
+    A type torch does not build in is asked of torch itself when a package registers a backend with it
+    (the ``torch.backends`` entry points, such as an ``npu`` plug-in), else refused.
+    """
+    if device == "auto":
+        return
+    match = _DEVICE.fullmatch(device)
+    if match is not None and match.group(1) in TORCH_DEVICE_TYPES:
+        return
+    if match is not None and metadata.entry_points(group="torch.backends"):
+        import torch as th
 
         try:
-            th.device(args.device)
+            th.device(device)
+            return
         except (RuntimeError, ValueError):
-            raise ValueError(
-                f"--device must be a torch device (auto, cpu, cuda, cuda:0, mps), got {args.device!r}"
-            ) from None
+            pass
+    raise ValueError(f"--device must be a torch device (auto, cpu, cuda, cuda:0, mps), got {device!r}")
+
+
+def check_buffer_names(flag: str, names: Sequence[str], case_sensitive: bool = False) -> None:
+    """Refuse a name in ``names`` that is neither a buffer of :data:`BUFFERS` nor a SAC-FER variant.
+
+    The registry takes names in any case (``train --buffer FER``); ``case_sensitive`` is bench's, whose run
+    ids spell the name as given.
+    """
+    # A process that imported the registry already (``main()`` called after ``register_buffer``) may hold more.
+    registry = sys.modules.get("sb3_fer.buffers.registry")
+    known = list(dict.fromkeys([*BUFFERS, *(registry.buffer_names() if registry is not None else [])]))
+    for name in names:
+        if (name if case_sensitive else name.lower()) not in known and get_variant(name) is None:
+            raise UserError(
+                f"{flag}: unknown buffer {name!r}; choose from {', '.join(known)} "
+                f"or the SAC-FER variants {', '.join(variant_names())}"
+            )
 
 
 def check_output_dir(flag: str, path: Path | str | None) -> None:

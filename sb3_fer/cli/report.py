@@ -7,6 +7,7 @@ import math
 import sys
 from pathlib import Path
 
+from sb3_fer.cli.common import check_output_dir
 from sb3_fer.cli.errors import UserError
 
 
@@ -16,8 +17,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         help="analyse results.csv of benchmark runs: curves, tables, IQM and probability of improvement",
         description=(
             "Read DIR/results.csv of one or more result directories (shards are concatenated, repeated "
-            "(env, algo, buffer, seed, step) rows dropped) and write curves_<env>.png, CSV tables and "
-            "summary.md into OUT; the markdown is also printed. Definitions are in summary.md."
+            "(env, algo, buffer, seed, step) rows dropped) and write curves_<env>.png, diagnostics_<env>.png "
+            "(from DIR/diagnostics.csv), CSV tables and summary.md into OUT; the markdown is printed, and the "
+            "files written are listed on stderr. Definitions are in summary.md."
         ),
     )
     parser.add_argument("dirs", nargs="+", type=Path, metavar="DIR", help="result directory with results.csv")
@@ -102,7 +104,8 @@ def parse_normalize(items: list[str]) -> dict[str, tuple[float, float]]:
 
 
 def run(args: argparse.Namespace) -> int:
-    from sb3_fer.benchmark import ReportConfig, ResultsError, write_report
+    from sb3_fer.benchmark.report_config import ReportConfig
+    from sb3_fer.benchmark.schema import ResultsError, check_result_dirs
 
     # ReportConfig validates the values; its ValueError names the option and becomes a one-line error.
     config = ReportConfig(
@@ -116,7 +119,12 @@ def run(args: argparse.Namespace) -> int:
         confidence=args.confidence,
         seed=args.seed,
     )
+    check_output_dir("-o/--output", args.output)
     try:
+        check_result_dirs(args.dirs)
+        # Only now: pandas, scipy and matplotlib (seconds), which a mistake in the flags must not wait for.
+        from sb3_fer.benchmark.writer import write_report
+
         markdown, report = write_report(
             args.dirs, args.output, config, args.allow_mixed_settings, args.buffers, args.finished_only
         )
@@ -125,5 +133,6 @@ def run(args: argparse.Namespace) -> int:
     print(markdown)
     for warning in report.warnings:
         print(f"sb3-fer report: warning: {warning}", file=sys.stderr)
-    print(f"wrote {args.output / 'summary.md'} and {len(report.grids)} curve PNG(s)", file=sys.stderr)
+    names = ", ".join(path.name for path in report.files)
+    print(f"wrote {len(report.files)} files into {args.output}: {names}", file=sys.stderr)
     return 0

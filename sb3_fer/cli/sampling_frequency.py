@@ -3,9 +3,14 @@
 from __future__ import annotations
 
 import argparse
+import math
 from pathlib import Path
 
 from sb3_fer.cli.errors import UserError
+
+# The keys of ``sb3_fer.diagnostics.AGE_SAMPLERS``, sorted (tests/test_cli_startup.py keeps the two equal):
+# --samplers is checked before that import, which imports torch.
+SAMPLERS = ("cer", "cuer", "ere", "fer", "lap", "per", "tgeom", "uniform")
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -27,6 +32,23 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.n_rows < 10:
+        raise UserError(f"--n-rows must be >= 10, got {args.n_rows}")
+    if args.output.suffix.lower() != ".png" or args.output.is_dir():
+        # matplotlib would add ".png" to a name without it (a directory "DIR" becomes "DIR.png").
+        raise UserError(f"-o must name a .png file, got {str(args.output)!r}")
+    if args.bins < 1:
+        raise UserError(f"--bins must be >= 1, got {args.bins}")
+    if args.batch_size < 1:
+        raise UserError(f"--batch-size must be >= 1, got {args.batch_size}")
+    for beta1 in args.beta1:
+        if not math.isfinite(beta1) or beta1 <= 0:
+            raise UserError(f"--beta1 values must be finite and > 0, got {beta1}")
+    unknown = [name for name in args.samplers if name not in SAMPLERS]
+    if unknown:
+        raise UserError(f"unknown sampler {unknown[0]!r}; choose from {', '.join(SAMPLERS)}")
+    # Only now: matplotlib, and the samplers' buffers with torch (seconds), which a mistake in the flags
+    # must not wait for.
     import matplotlib
 
     matplotlib.use("Agg")
@@ -42,22 +64,6 @@ def run(args: argparse.Namespace) -> int:
         uniform_age_sampler,
         uniform_expected_counts,
     )
-
-    if args.n_rows < 10:
-        raise UserError(f"--n-rows must be >= 10, got {args.n_rows}")
-    if args.output.suffix.lower() != ".png" or args.output.is_dir():
-        # matplotlib would add ".png" to a name without it (a directory "DIR" becomes "DIR.png").
-        raise UserError(f"-o must name a .png file, got {str(args.output)!r}")
-    if args.bins < 1:
-        raise UserError(f"--bins must be >= 1, got {args.bins}")
-    if args.batch_size < 1:
-        raise UserError(f"--batch-size must be >= 1, got {args.batch_size}")
-    for beta1 in args.beta1:
-        if not np.isfinite(beta1) or beta1 <= 0:
-            raise UserError(f"--beta1 values must be finite and > 0, got {beta1}")
-    unknown = [name for name in args.samplers if name not in AGE_SAMPLERS]
-    if unknown:
-        raise UserError(f"unknown sampler {unknown[0]!r}; choose from {', '.join(sorted(AGE_SAMPLERS))}")
 
     samplers: dict[str, AgeSampler] = {"uniform": uniform_age_sampler}
     samplers.update({f"FER beta1={beta1:.3g}": fer_age_sampler(beta1) for beta1 in args.beta1})

@@ -23,6 +23,7 @@ from sb3_fer.cli.common import (
     add_checkpoint_freq_argument,
     add_n_timesteps_argument,
     add_run_arguments,
+    check_buffer_names,
     check_output_dir,
     check_run_arguments,
 )
@@ -102,9 +103,6 @@ def _checkpoint(args: argparse.Namespace, env: Any, eval_env: Any, checkpoints: 
 
 
 def run(args: argparse.Namespace) -> int:
-    from sb3_fer.zoo.builder import build_model, make_env_pair
-    from sb3_fer.zoo.resolve import resolve_config
-
     if args.checkpoint_freq < 0:
         raise ValueError(f"--checkpoint-freq must be >= 0 (0: no checkpoints), got {args.checkpoint_freq}")
     if args.checkpoint_dir is not None and args.checkpoint_freq == 0:
@@ -115,6 +113,12 @@ def run(args: argparse.Namespace) -> int:
     check_output_dir("-tb/--tensorboard-log", args.tensorboard_log)
     if args.n_timesteps is not None and args.n_timesteps < 1:
         raise ValueError(f"--n-timesteps must be >= 1, got {args.n_timesteps}")
+    if args.buffer is not None:
+        check_buffer_names("--buffer", [args.buffer])
+    # Only now: they import torch and SB3 (seconds), which a mistake in the flags must not wait for.
+    from sb3_fer.zoo.builder import build_model, make_env_pair
+    from sb3_fer.zoo.resolve import resolve_config
+
     config = resolve_config(args.algo, args.env, args.conf_file, args.buffer, args.hyperparams, args.n_timesteps)
     config.n_envs = args.n_envs or config.n_envs
     evaluate = args.eval_freq > 0

@@ -57,14 +57,6 @@ def _span(bounds: tuple[float, float]) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    # Imported here: they import Optuna, torch and SB3, which `sb3-fer --help` must not wait for.
-    import yaml
-
-    from sb3_fer.tuning import study as tuning
-    from sb3_fer.tuning.objective import check_trials_can_start, make_objective
-    from sb3_fer.tuning.space import fixed_keys, has_kl_term, search_space
-    from sb3_fer.tuning.storage import open_storage
-
     check_run_arguments(args)
     check_output_dir("-f/--log-folder", args.log_folder)
     for flag in ("n_timesteps", "n_trials", "n_evaluations", "eval_episodes", "n_startup_trials"):
@@ -72,6 +64,15 @@ def run(args: argparse.Namespace) -> int:
             raise UserError(f"--{flag.replace('_', '-')} must be positive, got {getattr(args, flag)}")
     if args.n_timesteps < args.n_evaluations:
         raise UserError(f"-n {args.n_timesteps} is fewer steps than --n-evaluations {args.n_evaluations}")
+    # Imported once the flags are checked: they import Optuna, torch and SB3 (seconds), which neither
+    # `sb3-fer --help` nor a mistake in the flags must wait for.
+    import yaml
+
+    from sb3_fer.tuning import study as tuning
+    from sb3_fer.tuning.objective import check_trials_can_start, make_objective
+    from sb3_fer.tuning.space import fixed_keys, has_kl_term, search_space
+    from sb3_fer.tuning.storage import open_storage
+
     settings = tuning.tune_settings(
         args.algo,
         args.env,

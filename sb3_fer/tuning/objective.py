@@ -1,4 +1,4 @@
-"""A trial of ``sb3-fer tune``: train with the sampled values, evaluate on the way, prune, return the final return.
+"""A trial of ``sb3-fer tune``: train with the sampled values, evaluate on the way, prune, return the last evaluation.
 
 As rl_zoo3's ``TrialEvalCallback`` and ``ExperimentManager.objective``: the objective trains the
 study's entry (``TuneSettings.config``) with one draw of its search space for ``n_timesteps`` steps
