@@ -9,7 +9,7 @@ export MPLBACKEND ?= Agg
 export SDL_VIDEODRIVER ?= dummy
 PYTEST_WORKERS ?= 2
 
-.PHONY: setup test test-floor lint demo reports reports-check bench-sampling bench-throughput clean
+.PHONY: setup test test-floor lint imports demo reports reports-check bench-sampling bench-throughput clean
 
 $(VENV)/.installed: pyproject.toml constraints.txt
 	$(PYTHON) -m venv $(VENV)
@@ -22,6 +22,11 @@ setup: $(VENV)/.installed
 test: setup
 	$(VENV)/bin/ruff check sb3_fer tests benchmarks examples
 	$(PY) -m pytest -n $(PYTEST_WORKERS) -q
+
+# The import contract (pyproject.toml's [tool.importlinter]): the library imports nothing of the lab, nor
+# the lab's packages; buffers import no algorithm. tests/test_core_install.py checks it at run time.
+imports: setup
+	$(VENV)/bin/lint-imports
 
 lint: setup
 	$(VENV)/bin/ruff check sb3_fer tests benchmarks examples

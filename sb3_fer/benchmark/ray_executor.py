@@ -12,6 +12,7 @@ node; and the output directory on a file system all nodes share (``sb3_fer.bench
 
 from __future__ import annotations
 
+import os
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -24,6 +25,13 @@ if TYPE_CHECKING:
     from sb3_fer.benchmark.spec import RunSpec
 
 TASK_NAME = "sb3_fer_bench"  # Ray titles a worker running a task "ray::<name>" (ps, the dashboard)
+
+# How the driver prints the workers' lines, so that they read as a local bench's: Ray's dedup drops
+# words with digits before comparing lines, so every run's "[<run>] step N return R" line is one
+# pattern and all but one run's are held back ("[repeated 2x across cluster]"); its "(<task> pid=...)"
+# prefix, coloured, repeats the run id each line starts with. Read when Ray is imported; a value the
+# user set wins.
+DRIVER_LOG_ENV = {"RAY_DEDUP_LOGS": "0", "RAY_COLOR_PREFIX": "0", "RAY_DISABLE_WORKER_LOG_PREFIX": "1"}
 
 
 @dataclass(frozen=True)
@@ -58,15 +66,17 @@ def run_on_ray(
 
     Raises
     ------
-    ImportError
-        Ray is not installed.
+    ModuleNotFoundError
+        Ray is not installed (``name="ray"``: the command line names the ``ray`` extra).
     RuntimeError
         Some run failed for good (after its retries); the others ran to their end first.
     """
+    for name, value in DRIVER_LOG_ENV.items():
+        os.environ.setdefault(name, value)
     try:
         import ray
     except ImportError:
-        raise ImportError("--ray needs Ray: pip install 'sb3-fer[ray]'") from None
+        raise ModuleNotFoundError("--ray needs Ray: pip install 'sb3-fer[ray]'", name="ray") from None
 
     if not ray.is_initialized():
         ray.init(address=options.address, log_to_driver=True)

@@ -20,6 +20,7 @@ Other ``VecEnv`` classes (``SubprocVecEnv``) are refused the same way: their env
 from __future__ import annotations
 
 import pickle
+import sys
 from typing import Any
 
 import gymnasium as gym
@@ -35,11 +36,10 @@ class UnsupportedEnvError(TypeError):
 
 
 def _mujoco_env_class() -> Any:
-    try:
-        from gymnasium.envs.mujoco.mujoco_env import MujocoEnv
-    except ImportError:  # gymnasium without its mujoco extra
-        return None
-    return MujocoEnv
+    """gymnasium's ``MujocoEnv``, or None while its module is not imported: then no env can be one, and
+    importing it (and MuJoCo) for a Pendulum would make MuJoCo a requirement of every checkpoint."""
+    module = sys.modules.get("gymnasium.envs.mujoco.mujoco_env")
+    return None if module is None else module.MujocoEnv
 
 
 def _env_name(env: gym.Env) -> str:
@@ -89,8 +89,9 @@ def capture_env(env: gym.Env) -> dict[str, Any]:
     base: Any = env.unwrapped
     mujoco_env = _mujoco_env_class()
     if mujoco_env is not None and isinstance(base, mujoco_env):
-        state["mujoco"] = pickle.dumps(base.data, protocol=pickle.HIGHEST_PROTOCOL)
-        state["np_random"] = base.np_random.bit_generator.state
+        from sb3_fer.checkpoint.mujoco_state import capture_mujoco
+
+        state.update(capture_mujoco(base))
     return state
 
 
@@ -98,11 +99,9 @@ def restore_env(state: dict[str, Any]) -> gym.Env:
     """A sub-env in the state :func:`capture_env` captured."""
     env = pickle.loads(state["pickle"])
     if "mujoco" in state:
-        import mujoco
+        from sb3_fer.checkpoint.mujoco_state import restore_mujoco
 
-        base = env.unwrapped
-        mujoco.mj_copyData(base.data, base.model, pickle.loads(state["mujoco"]))
-        base.np_random.bit_generator.state = state["np_random"]
+        restore_mujoco(env.unwrapped, state)
     return env
 
 

@@ -15,6 +15,7 @@ from typing import NoReturn
 
 from sb3_fer import __version__
 from sb3_fer.cli.errors import UserError
+from sb3_fer.cli.extras import missing_extra
 
 # Each module defines ``add_parser(subparsers)`` which registers its subcommand and sets
 # ``func`` (called with the parsed namespace) as the parser default.
@@ -45,10 +46,21 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = build_parser()
+    try:
+        parser = build_parser()
+    except ModuleNotFoundError as error:  # a core-only install: the verbs' modules need the lab extra
+        if os.environ.get("SB3_FER_DEBUG") or (line := missing_extra(error)) is None:
+            raise
+        print(f"sb3-fer: error: {line}", file=sys.stderr)
+        return 2
     args = parser.parse_args(argv)
     try:
         result = args.func(args)
+    except ModuleNotFoundError as error:
+        if os.environ.get("SB3_FER_DEBUG") or (line := missing_extra(error)) is None:
+            raise
+        print(f"sb3-fer {args.command}: error: {line}", file=sys.stderr)
+        return 2
     except (UserError, ValueError, TypeError) as error:
         # Our validation raises ValueError/TypeError naming the parameter; show just that line
         # (SB3_FER_DEBUG=1 shows the traceback instead, for when the error is ours, not the user's).
