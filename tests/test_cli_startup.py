@@ -150,11 +150,8 @@ def test_the_lists_the_flags_are_checked_against_are_the_packages():
 
     from sb3_fer.buffers import buffer_names
     from sb3_fer.cli.common import BUFFERS, TORCH_DEVICE_TYPES
-    from sb3_fer.cli.sampling_frequency import SAMPLERS
-    from sb3_fer.diagnostics import AGE_SAMPLERS
 
-    assert list(BUFFERS) == buffer_names()
-    assert SAMPLERS == tuple(sorted(AGE_SAMPLERS))
+    assert list(BUFFERS) == buffer_names()  # also sampling-frequency's --samplers (every registered buffer)
     with pytest.raises(RuntimeError, match="Expected one of") as refused:
         torch.device("no_such_type")
     listed = str(refused.value).split("Expected one of ")[1].split(" device type")[0]

@@ -9,7 +9,7 @@ from stable_baselines3 import SAC
 
 import sb3_fer
 from sb3_fer import CUERReplayBuffer
-from sb3_fer.diagnostics import AGE_SAMPLERS, imbalance, simulate_draw_counts, uniform_age_sampler
+from sb3_fer.diagnostics import buffer_age_sampler, imbalance, simulate_draw_counts, uniform_age_sampler
 from tests.helpers import chi_square_pvalue, fill_with_counter
 
 
@@ -64,14 +64,14 @@ def test_the_figure_sampler_is_the_buffer_draw_for_draw(counter_spaces, monkeypa
     for t in range(n_rows):
         fill_with_counter(buffer, 1, start=t)
         np.add.at(counts, transition_ids(buffer.sample(batch_size), 1), 1)
-    simulated = simulate_draw_counts(AGE_SAMPLERS["cuer"](capacity=n_rows), n_rows, batch_size, seed=7)
+    simulated = simulate_draw_counts(buffer_age_sampler("cuer", n_rows), n_rows, batch_size, seed=7)
     assert np.array_equal(counts, simulated)
 
 
 def test_draws_are_flatter_over_the_buffer_than_uniform_replay():
     n_rows = 4000
     uniform = imbalance(simulate_draw_counts(uniform_age_sampler, n_rows, 32, seed=0))
-    cuer = imbalance(simulate_draw_counts(AGE_SAMPLERS["cuer"](capacity=n_rows), n_rows, 32, seed=0))
+    cuer = imbalance(simulate_draw_counts(buffer_age_sampler("cuer", n_rows), n_rows, 32, seed=0))
     # Uniform replay draws the oldest tenth ~4.7x as often as the middle (eq. 13); CUER halves that.
     assert uniform["oldest/middle"] > 4.0
     assert cuer["oldest/middle"] < 0.6 * uniform["oldest/middle"]

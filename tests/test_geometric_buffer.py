@@ -6,7 +6,7 @@ from stable_baselines3 import SAC
 
 from sb3_fer import TruncatedGeometricReplayBuffer
 from sb3_fer.buffers import truncated_geometric_ages
-from sb3_fer.diagnostics import AGE_SAMPLERS
+from sb3_fer.diagnostics import buffer_age_sampler
 from tests.helpers import chi_square_pvalue, fill_with_counter
 
 
@@ -46,8 +46,10 @@ def test_buffer_draws_rows_by_recency_rank_over_the_capacity(counter_spaces, n_e
 
 
 def test_age_sampler_of_the_sampling_frequency_figure_is_the_buffer_law():
-    sample = AGE_SAMPLERS["tgeom"](alpha=4.0, capacity=10_000)
-    ages = sample(5000, 200_000, np.random.default_rng(1))
+    sample, rng = buffer_age_sampler("tgeom", 10_000, alpha=4.0), np.random.default_rng(1)
+    for n_filled in range(1, 5000):
+        sample(n_filled, 1, rng)
+    ages = sample(5000, 200_000, rng)
     assert chi_square_pvalue(ages, geometric_pmf(5000, 4.0 / 10_000)) > 1e-3
 
 

@@ -12,7 +12,7 @@ from sb3_fer import CERReplayBuffer, EREReplayBuffer, get_buffer_class
 from sb3_fer.buffers import buffer_name
 from sb3_fer.buffers.recency import ere_eta, ere_window_size
 from sb3_fer.diagnostics import (
-    AGE_SAMPLERS,
+    buffer_age_sampler,
     imbalance,
     simulate_draw_counts,
     uniform_age_sampler,
@@ -275,8 +275,8 @@ def test_registry():
 def test_age_samplers_match_the_buffers():
     n_rows, batch = 4000, 32
     uniform = simulate_draw_counts(uniform_age_sampler, n_rows, batch, seed=0)
-    cer = simulate_draw_counts(AGE_SAMPLERS["cer"](), n_rows, batch, seed=0)
-    ere = simulate_draw_counts(AGE_SAMPLERS["ere"](n_insertions=n_rows, c_min=200), n_rows, batch, seed=0)
+    cer = simulate_draw_counts(buffer_age_sampler("cer", n_rows), n_rows, batch, seed=0)
+    ere = simulate_draw_counts(buffer_age_sampler("ere", n_rows, c_min=200), n_rows, batch, seed=0)
     for counts in (cer, ere):
         assert counts.sum() == n_rows * batch
     # CER draws every row once as the newest, on top of eq. 13 with b - 1 uniform draws per insertion.
@@ -285,12 +285,15 @@ def test_age_samplers_match_the_buffers():
     binned_expected = expected.reshape(-1, 200).mean(axis=1)
     assert np.abs((binned - binned_expected) / np.sqrt(binned_expected / 200)).max() < 4.5
     rng = np.random.default_rng(0)
-    assert AGE_SAMPLERS["cer"]()(50, 8, rng)[0] == 0
+    cer_sampler = buffer_age_sampler("cer", 50)
+    assert all(cer_sampler(n_filled, 8, rng)[0] == 0 for n_filled in range(1, 51))
     assert imbalance(ere)["oldest/newest"] < imbalance(uniform)["oldest/newest"] / 2
     # The simulated ERE window is ere_window_size's: no age reaches beyond c_k.
-    sampler = AGE_SAMPLERS["ere"](n_insertions=n_rows, c_min=200)
-    for n_filled in (1, 999, 1000, 1001, 3999):
-        k = (n_filled - 1) % 1000 + 1
-        window = oracle_window(n_filled, k, 1000, 0.994 + 0.006 * n_filled / n_rows, 200)
-        ages = sampler(n_filled, 50_000, rng)
-        assert ages.min() == 0 and ages.max() == window - 1
+    sampler = buffer_age_sampler("ere", n_rows, c_min=200)
+    for n_filled in range(1, 4000):  # one batch per insertion, as simulate_draw_counts draws
+        checked = n_filled in (1, 999, 1000, 1001, 3999)
+        ages = sampler(n_filled, 50_000 if checked else 1, rng)
+        if checked:
+            k = (n_filled - 1) % 1000 + 1
+            window = oracle_window(n_filled, k, 1000, 0.994 + 0.006 * n_filled / n_rows, 200)
+            assert ages.min() == 0 and ages.max() == window - 1

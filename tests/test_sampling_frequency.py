@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from sb3_fer.diagnostics import (
-    fer_age_sampler,
+    buffer_age_sampler,
     imbalance,
     simulate_draw_counts,
     uniform_age_sampler,
@@ -32,8 +32,8 @@ def test_uniform_matches_eq13():
 def test_fer_balances_old_and_new():
     n_rows = 20_000
     uniform = imbalance(simulate_draw_counts(uniform_age_sampler, n_rows, 32, seed=0))
-    narrow = imbalance(simulate_draw_counts(fer_age_sampler(0.1), n_rows, 32, seed=0))
-    third = imbalance(simulate_draw_counts(fer_age_sampler(1 / 3), n_rows, 32, seed=0))
+    narrow = imbalance(simulate_draw_counts(buffer_age_sampler("fer", n_rows, beta1=0.1), n_rows, 32, seed=0))
+    third = imbalance(simulate_draw_counts(buffer_age_sampler("fer", n_rows, beta1=1 / 3), n_rows, 32, seed=0))
     assert uniform["oldest/newest"] > 30
     assert narrow["oldest/newest"] < third["oldest/newest"] < uniform["oldest/newest"] / 3
     assert narrow["oldest/middle"] == pytest.approx(1.0, abs=0.1)
@@ -67,7 +67,6 @@ def test_the_prioritized_figure_samplers_are_the_buffers_fed_exponential_td_erro
     from gymnasium import spaces
 
     from sb3_fer.buffers import get_buffer_class
-    from sb3_fer.diagnostics import AGE_SAMPLERS
 
     n_rows, batch = 200, 8
     box = spaces.Box(-1.0, 1.0, (1,), np.float32)
@@ -82,31 +81,41 @@ def test_the_prioritized_figure_samplers_are_the_buffers_fed_exponential_td_erro
         samples = buffer.sample(batch)
         buffer.update_priorities(samples.indices, rng.exponential(1.0, batch))
         np.add.at(counts, samples.indices % n_rows, 1)
-    simulated = simulate_draw_counts(AGE_SAMPLERS[name](capacity=n_rows), n_rows, batch, seed=3)
+    simulated = simulate_draw_counts(buffer_age_sampler(name, n_rows), n_rows, batch, seed=3)
     assert np.array_equal(counts, simulated)
     assert buffer.max_priority > 1.0  # the TD errors did move the priorities
 
 
 def test_cli_sizes_every_extra_sampler_to_the_simulated_buffer(tmp_path, monkeypatch, capsys):
-    """tgeom's scale, the trees of CUER, PER and LAP and ERE's schedule are the N rows drawn, not a default."""
+    """Every sampler is its buffer of N rows over N insertions (ERE's schedule, tgeom's scale, the trees)."""
+    from sb3_fer.buffers import buffer_names
     from sb3_fer.cli.main import main
-    from sb3_fer.diagnostics import AGE_SAMPLERS
+    from sb3_fer.diagnostics import age_samplers
 
-    names = ["ere", "cer", "per", "lap", "cuer", "tgeom"]
-    made = {}
+    names = [name for name in buffer_names() if name != "uniform"]
+    made = []
+    factory = age_samplers.buffer_age_sampler
 
-    def recording(name, factory):
-        def make(**kwargs):
-            made[name] = kwargs
-            return factory(**kwargs)
+    def recording(name, capacity, **kwargs):
+        made.append((name, capacity, kwargs))
+        return factory(name, capacity, **kwargs)
 
-        return make
-
-    for name in names:
-        monkeypatch.setitem(AGE_SAMPLERS, name, recording(name, AGE_SAMPLERS[name]))
+    monkeypatch.setattr(age_samplers, "buffer_age_sampler", recording)
+    monkeypatch.setattr("sb3_fer.diagnostics.buffer_age_sampler", recording)
     out = tmp_path / "freq.png"
     assert main(["sampling-frequency", "-N", "300", "--beta1", "0.3", "--samplers", *names, "-o", str(out)]) == 0
-    sized = {"capacity": 300}
-    assert made == {"ere": {"n_insertions": 300}, "cer": {}, "per": sized, "lap": sized, "cuer": sized, "tgeom": sized}
+    assert made == [("fer", 300, {"beta1": 0.3}), *((name, 300, {}) for name in names)]
     printed = capsys.readouterr().out
     assert all(f"\n{name} " in printed for name in names) and out.stat().st_size > 10_000
+
+
+def test_every_registered_buffer_is_a_sampler():
+    from sb3_fer.buffers import buffer_names
+
+    rng = np.random.default_rng(0)
+    for name in buffer_names():
+        sampler = buffer_age_sampler(name, 50)
+        ages = np.concatenate([sampler(n_filled, 4, rng) for n_filled in range(1, 51)])
+        assert ages.min() >= 0 and ages.max() < 50, name
+    with pytest.raises(ValueError, match="n_filled = 1, 2, ..."):  # stateful, as the buffer
+        buffer_age_sampler("fer", 50)(3, 4, rng)

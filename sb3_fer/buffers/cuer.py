@@ -106,12 +106,12 @@ class CUERReplayBuffer(SumTreeReplayBuffer):
     def sample(  # type: ignore[override]
         self, batch_size: int, env: VecNormalize | None = None
     ) -> PrioritizedReplayBufferSamples:
-        """Draw ``batch_size`` transitions with probability ``p_i / sum_j p_j``, then decay each drawn one.
+        """Draw ``batch_size`` transitions proportionally to their priorities, then decay the drawn ones.
 
         Parameters
         ----------
         batch_size : int
-            Number of transitions.
+            Number of transitions; also ``psi`` when ``psi`` is None.
         env : VecNormalize, optional
             Normalises observations and rewards at sample time, as in SB3.
 
@@ -120,8 +120,11 @@ class CUERReplayBuffer(SumTreeReplayBuffer):
         PrioritizedReplayBufferSamples
             The batch, drawn with the priorities held before this call; ``weights`` all ones.
         """
+        return super().sample(batch_size, env)
+
+    def _draw(self, batch_size: int, n_rows: int, rng: np.random.Generator | None) -> np.ndarray:
+        """The tree's draw, then the decay of each drawn leaf (once per occurrence)."""
         factor = self._decay(batch_size)  # refuse a batch it cannot decay before drawing it
-        leaves, _ = self._draw(batch_size)
+        leaves = super()._draw(batch_size, n_rows, rng)
         self.tree._scale(leaves, factor, MIN_PRIORITY)  # decay_drawn without its checks: the tree drew them
-        weights = np.ones((leaves.shape[0], 1), dtype=np.float32)
-        return self._gather(leaves, weights, self._ids(leaves), env)
+        return leaves

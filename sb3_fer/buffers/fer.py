@@ -19,8 +19,9 @@ from sb3_fer.buffers.focused_window import (
     FocusedWindow,
     truncated_half_normal_ages,
 )
-from sb3_fer.buffers.gather import FlatGather, flat_indices, gather_transitions, take_flat, to_tensor
+from sb3_fer.buffers.gather import flat_indices, gather_transitions, take_flat, to_tensor
 from sb3_fer.buffers.rows import check_not_empty, n_valid_rows, rows_from_ages
+from sb3_fer.buffers.sampling import DrawReplayBuffer, Fields, caller_stacklevel
 from sb3_fer.validation import check_buffer_arguments, check_int
 
 
@@ -94,13 +95,10 @@ class _FocusedSampling(_BufferBase):
     def _n_valid_rows(self) -> int:
         return n_valid_rows(self)
 
-    def _focused_rows(self, batch_size: int) -> np.ndarray:
-        """``batch_size`` rows drawn by age from the truncated half-normal window (docs/algorithm.md section 2)."""
-        batch_size = check_int("batch_size", batch_size, 1)
-        n_rows = check_not_empty(self)
+    def _draw_ages(self, batch_size: int, n_rows: int, rng: np.random.Generator | None) -> np.ndarray:
+        """Ages from the truncated half-normal window (docs/algorithm.md section 2)."""
         self._warn_if_d_kl_mid_is_inert()
-        ages = truncated_half_normal_ages(n_rows, self.window.sigma(n_rows), batch_size)
-        return rows_from_ages(self, ages)
+        return truncated_half_normal_ages(n_rows, self.window.sigma(n_rows), batch_size, rng)
 
     def _warn_if_d_kl_mid_is_inert(self) -> None:
         """Warn once that ``d_kl_mid`` does nothing when the sampler never reports KLs (stock SAC, any TD3)."""
@@ -113,11 +111,11 @@ class _FocusedSampling(_BufferBase):
             "last value, 0 if none: sigma = beta1 * N). Only sb3_fer.SAC reports them (not stock SB3, nor "
             "TD3, DDPG or DQN); pass d_kl_mid=None to sample with the window alone.",
             UserWarning,
-            stacklevel=4,  # the line of the algorithm's train() that called sample()
+            stacklevel=caller_stacklevel(),  # the line of the algorithm's train() that called sample()
         )
 
 
-class FERReplayBuffer(_FocusedSampling, FlatGather, ReplayBuffer):
+class FERReplayBuffer(_FocusedSampling, DrawReplayBuffer):
     """Replay buffer sampling from a half-normal window centred on the newest transition.
 
     Drop-in for SB3's ``ReplayBuffer``: ``SAC("MlpPolicy", env, replay_buffer_class=FERReplayBuffer)``.
@@ -130,7 +128,7 @@ class FERReplayBuffer(_FocusedSampling, FlatGather, ReplayBuffer):
     beta1 : float
         General sizing factor, ``sigma = beta1 * N + beta2`` (default 1/3, the paper's choice).
     d_kl_mid : float or "auto" or None
-        ``D_KL,mid`` of the local adjustment (eq. 17); ``None`` (the default since issue #11) turns it
+        ``D_KL,mid`` of the local adjustment (eq. 17); ``None`` (the default since 0.2.0) turns it
         off; the paper's is 1.0. It only acts when an algorithm reports batch KLs (``sb3_fer.SAC``);
         with stock SB3 algorithms ``beta2`` stays 0.
     ratio_bounds : tuple of float
@@ -193,22 +191,20 @@ class FERReplayBuffer(_FocusedSampling, FlatGather, ReplayBuffer):
             ``FERReplayBufferSamples`` (with the behaviour policy) once ``enable_behaviour_policy()``
             was called, SB3's ``ReplayBufferSamples`` otherwise.
         """
-        return self._get_samples(self._focused_rows(batch_size), env=env)
+        return super().sample(batch_size, env)
 
     def _get_samples(  # type: ignore[override]
         self, batch_inds: np.ndarray, env: VecNormalize | None = None
     ) -> FERReplayBufferSamples | ReplayBufferSamples:
         indices = flat_indices(self, batch_inds)
-        observations, actions, next_observations, dones, rewards, discounts = gather_transitions(self, indices, env)
+        return self._batch(indices, gather_transitions(self, indices, env))
+
+    def _batch(self, indices: np.ndarray, fields: Fields) -> FERReplayBufferSamples | ReplayBufferSamples:
+        """SB3's batch, with the behaviour policy of each transition once it is stored."""
         if self.behaviour_mean is None or self.behaviour_log_std is None:
-            return ReplayBufferSamples(observations, actions, next_observations, dones, rewards, discounts)
+            return ReplayBufferSamples(*fields)
         return FERReplayBufferSamples(
-            observations,
-            actions,
-            next_observations,
-            dones,
-            rewards,
-            discounts=discounts,
+            *fields,
             behaviour_mean=to_tensor(self, take_flat(self, self.behaviour_mean, indices)),
             behaviour_log_std=to_tensor(self, take_flat(self, self.behaviour_log_std, indices)),
         )
@@ -249,4 +245,7 @@ class FERDictReplayBuffer(_FocusedSampling, DictReplayBuffer):
         Rows are drawn by age from the truncated half-normal window; the env column uniformly and the
         batch gathered by SB3's ``DictReplayBuffer._get_samples``, as for uniform replay.
         """
-        return self._get_samples(self._focused_rows(batch_size), env=env)
+        batch_size = check_int("batch_size", batch_size, 1)
+        # SB3's DictReplayBuffer gathers (it draws the env column, as the array buffers do).
+        rows = rows_from_ages(self, self._draw_ages(batch_size, check_not_empty(self), None))
+        return self._get_samples(rows, env=env)

@@ -25,7 +25,7 @@ _SQRT2 = math.sqrt(2.0)
 
 # The window's defaults, defined here once: FocusedWindow and both FER buffers' signatures read them.
 DEFAULT_BETA1 = 1.0 / 3.0  # the paper's general sizing
-DEFAULT_D_KL_MID: float | str | None = None  # eq. 17 off, the package's default since issue #11 (the paper's: 1.0)
+DEFAULT_D_KL_MID: float | str | None = None  # eq. 17 off, the package's default since 0.2.0 (the paper's: 1.0)
 DEFAULT_RATIO_BOUNDS = (1.0 / 3.0, 3.0)
 DEFAULT_KL_SMOOTHING = 0.05
 DEFAULT_KL_WINDOW = 1000

@@ -24,12 +24,9 @@ import math
 from typing import Any
 
 import numpy as np
-from stable_baselines3.common.buffers import ReplayBuffer, ReplayBufferSamples
-from stable_baselines3.common.vec_env import VecNormalize
 
-from sb3_fer.buffers.gather import FlatGather
-from sb3_fer.buffers.rows import check_not_empty, rows_from_ages
-from sb3_fer.validation import check_buffer_arguments, check_int, check_number
+from sb3_fer.buffers.sampling import DrawReplayBuffer
+from sb3_fer.validation import check_buffer_arguments, check_number
 
 _LN2 = math.log(2.0)
 
@@ -61,7 +58,7 @@ def truncated_geometric_ages(n: int, k: float, size: int, rng: np.random.Generat
     return np.minimum(ages, n - 1, out=ages)
 
 
-class TruncatedGeometricReplayBuffer(FlatGather, ReplayBuffer):
+class TruncatedGeometricReplayBuffer(DrawReplayBuffer):
     """Replay buffer sampling rows with probability proportional to ``2 ** (alpha * i / buffer_size)``.
 
     ``i`` is a row's recency rank (0 = oldest valid row). Drop-in for SB3's ``ReplayBuffer``:
@@ -90,8 +87,6 @@ class TruncatedGeometricReplayBuffer(FlatGather, ReplayBuffer):
         """Doublings per row of age, ``alpha / buffer_size``."""
         return self.alpha / self.buffer_size
 
-    def sample(self, batch_size: int, env: VecNormalize | None = None) -> ReplayBufferSamples:
-        """Sample ``batch_size`` transitions, rows by the truncated geometric law of their age."""
-        batch_size = check_int("batch_size", batch_size, 1)
-        ages = truncated_geometric_ages(check_not_empty(self), self.k, batch_size)
-        return self._get_samples(rows_from_ages(self, ages), env=env)
+    def _draw_ages(self, batch_size: int, n_rows: int, rng: np.random.Generator | None) -> np.ndarray:
+        """Ages by the truncated geometric law."""
+        return truncated_geometric_ages(n_rows, self.k, batch_size, rng)

@@ -20,6 +20,7 @@ import numpy as np
 import torch as th
 from stable_baselines3.common.vec_env import VecNormalize
 
+from sb3_fer.buffers.sampling import Fields, caller_stacklevel
 from sb3_fer.buffers.sum_tree_replay import MIN_PRIORITY, PrioritizedReplayBufferSamples, SumTreeReplayBuffer
 from sb3_fer.validation import check_buffer_arguments, check_number
 
@@ -101,25 +102,34 @@ class PERReplayBuffer(SumTreeReplayBuffer):
             The batch; ``weights[i] = (N * P(i)) ** -beta / max_j (N * P(j)) ** -beta`` over the ``N``
             valid transitions, which is ``(p_i / p_min) ** -beta``.
         """
-        leaves, priorities = self._draw(batch_size)
+        return super().sample(batch_size, env)
+
+    def _batch(self, indices: np.ndarray, fields: Fields) -> PrioritizedReplayBufferSamples:
+        """The batch with the IS weights of the drawn leaves ``indices`` and their ids."""
         if not self.priorities_fed_back and not self._warned:
             self._warned = True
             weighted = " and weight the loss by the IS weights" if self.uses_importance_weights else ""
-            # stacklevel=2: the warning's file and line are those of the code that samples (for a stock
-            # algorithm, its train()), which is what to replace.
+            # The warning's file and line are those of the code that samples (for a stock algorithm,
+            # its train()), which is what to replace.
             warnings.warn(
                 f"{type(self).__name__} is sampled, but nothing has called its update_priorities(): this is not "
                 f"prioritized replay. Train with sb3_fer.SAC, TD3, DDPG or DQN, which feed the TD errors back"
                 f"{weighted}; a custom loop calls update_priorities() itself (or sets priorities_fed_back = True).",
                 UserWarning,
-                stacklevel=2,
+                stacklevel=caller_stacklevel(),
             )
         # With beta 0 (LAP's) every weight is 1 whatever p_min is.
         min_priority = self.tree.min if self._beta > 0.0 else 1.0
-        weights, indices = _weights_and_ids(
-            leaves, priorities, min_priority, self._beta, self._row_version, self.tree.capacity, self.n_envs
+        weights, ids = _weights_and_ids(
+            indices,
+            self.tree.get(indices),
+            min_priority,
+            self._beta,
+            self._row_version,
+            self.tree.capacity,
+            self.n_envs,
         )
-        return self._gather(leaves, weights, indices, env)
+        return self._prioritized(fields, weights, ids)
 
     def update_priorities(self, indices: np.ndarray | th.Tensor, td_errors: np.ndarray | th.Tensor) -> None:
         """Set the priorities of sampled transitions to ``(|td_error| + eps) ** alpha``.

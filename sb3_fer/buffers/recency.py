@@ -1,13 +1,10 @@
 """Recency baselines FER is compared with: ERE (Wang & Ross 2019) and CER (Zhang & Sutton 2017).
 
-Both are drop-in SB3 ``ReplayBuffer`` subclasses whose ``sample()`` only chooses row indices and hands
-them to the package's one gather (``sb3_fer.buffers.gather``), which draws the env column uniformly,
-gathers and normalises exactly as SB3 does for uniform replay. Ages are counted back from the newest
-row (``pos - 1``) with ``rows_from_ages``, so both stay correct after the circular buffer wraps and
-never return the invalid row of ``optimize_memory_usage``.
-
-``ere_window_size`` and ``ere_eta`` are public so that ``sb3_fer.diagnostics.age_samplers`` simulates
-ERE with the very same window.
+Both are drop-in SB3 ``ReplayBuffer`` subclasses that write only the ages they draw
+(``sb3_fer.buffers.sampling``): the package's one ``sample()`` turns them into rows, draws the env
+column uniformly, gathers and normalises exactly as SB3 does for uniform replay. Ages are counted back
+from the newest row (``pos - 1``) with ``rows_from_ages``, so both stay correct after the circular
+buffer wraps and never return the invalid row of ``optimize_memory_usage``.
 """
 
 from __future__ import annotations
@@ -15,11 +12,9 @@ from __future__ import annotations
 from typing import Any, ClassVar
 
 import numpy as np
-from stable_baselines3.common.buffers import ReplayBuffer, ReplayBufferSamples
-from stable_baselines3.common.vec_env import VecNormalize
 
-from sb3_fer.buffers.gather import FlatGather
-from sb3_fer.buffers.rows import check_not_empty, n_valid_rows, rows_from_ages
+from sb3_fer.buffers.rows import n_valid_rows
+from sb3_fer.buffers.sampling import DrawReplayBuffer, integers
 from sb3_fer.validation import check_buffer_arguments, check_int, check_number
 
 
@@ -58,7 +53,7 @@ def ere_eta(n_added: int, eta0: float, anneal_timesteps: int | None) -> float:
     return eta0 + (1.0 - eta0) * min(n_added / anneal_timesteps, 1.0)
 
 
-class EREReplayBuffer(FlatGather, ReplayBuffer):
+class EREReplayBuffer(DrawReplayBuffer):
     """Emphasizing Recent Experience: the k-th of K updates samples uniformly from the newest ``c_k``.
 
     ``c_k = min(max(int(N * eta ** (k * 1000 / K)), c_min), N)`` with ``N`` the number of valid
@@ -146,18 +141,16 @@ class EREReplayBuffer(FlatGather, ReplayBuffer):
         super().add(*args, **kwargs)
         self.n_added += self.n_envs
 
-    def sample(self, batch_size: int, env: VecNormalize | None = None) -> ReplayBufferSamples:
-        """Sample ``batch_size`` transitions uniformly from the newest ``c_k`` and advance ``k``."""
-        batch_size = check_int("batch_size", batch_size, 1)
-        check_not_empty(self)
+    def _draw_ages(self, batch_size: int, n_rows: int, rng: np.random.Generator | None) -> np.ndarray:
+        """Ages uniform over the newest ``c_k`` transitions' rows; advances ``k``."""
         window = self.current_window
-        ages = np.random.randint(0, -(-window // self.n_envs), size=batch_size)
+        ages = integers(-(-window // self.n_envs), batch_size, rng)
         self.n_sampled += 1
         self.last_window = window
-        return self._get_samples(rows_from_ages(self, ages), env=env)
+        return ages
 
 
-class CERReplayBuffer(FlatGather, ReplayBuffer):
+class CERReplayBuffer(DrawReplayBuffer):
     """Combined Experience Replay: ``batch_size - 1`` uniform draws plus the newest transition.
 
     The newest transition is taken from the newest row (``pos - 1``); with ``n_envs > 1`` that row holds
@@ -179,9 +172,6 @@ class CERReplayBuffer(FlatGather, ReplayBuffer):
         check_buffer_arguments("CERReplayBuffer", args, kwargs)
         super().__init__(*args, **kwargs)
 
-    def sample(self, batch_size: int, env: VecNormalize | None = None) -> ReplayBufferSamples:
-        """Sample the newest transition (element 0) and ``batch_size - 1`` uniform ones."""
-        batch_size = check_int("batch_size", batch_size, 1)
-        n_rows = check_not_empty(self)
-        ages = np.concatenate(([0], np.random.randint(0, n_rows, size=batch_size - 1)))
-        return self._get_samples(rows_from_ages(self, ages), env=env)
+    def _draw_ages(self, batch_size: int, n_rows: int, rng: np.random.Generator | None) -> np.ndarray:
+        """Age 0 (element 0) and ``batch_size - 1`` uniform ages."""
+        return np.concatenate(([0], integers(n_rows, batch_size - 1, rng)))

@@ -21,13 +21,11 @@ from typing import Any, NamedTuple
 
 import numpy as np
 import torch as th
-from stable_baselines3.common.buffers import ReplayBuffer
-from stable_baselines3.common.vec_env import VecNormalize
 
-from sb3_fer.buffers.gather import FlatGather, gather_transitions, to_tensor
-from sb3_fer.buffers.rows import check_not_empty
+from sb3_fer.buffers.gather import to_tensor
+from sb3_fer.buffers.sampling import DrawReplayBuffer, Fields
 from sb3_fer.buffers.sum_tree import SumTree
-from sb3_fer.validation import check_int, check_number
+from sb3_fer.validation import check_number
 
 MIN_PRIORITY = np.finfo(np.float64).tiny
 """Smallest priority stored: keeps a valid transition's leaf non-empty even if its priority underflows,
@@ -53,8 +51,11 @@ class PrioritizedReplayBufferSamples(NamedTuple):
     indices: np.ndarray
 
 
-class SumTreeReplayBuffer(FlatGather, ReplayBuffer):
-    """SB3 replay buffer that keeps one priority per transition in a ``SumTree``; subclasses sample it.
+class SumTreeReplayBuffer(DrawReplayBuffer):
+    """SB3 replay buffer that keeps one priority per transition in a ``SumTree`` and draws by it.
+
+    ``sample()`` (``sb3_fer.buffers.sampling``) draws leaves proportionally to their priority; a
+    subclass sets what a priority is, what a draw does to it (CUER) and the batch's weights (PER).
 
     Parameters
     ----------
@@ -138,12 +139,10 @@ class SumTreeReplayBuffer(FlatGather, ReplayBuffer):
         self._row_version += 1
         self.tree.build(np.repeat(row_priority, self.n_envs))
 
-    def _draw(self, batch_size: int) -> tuple[np.ndarray, np.ndarray]:
-        """``batch_size`` leaves drawn with probability ``p_i / sum_j p_j`` (stratified), and their priorities."""
-        batch_size = check_int("batch_size", batch_size, 1)
-        check_not_empty(self)
+    def _draw(self, batch_size: int, n_rows: int, rng: np.random.Generator | None) -> np.ndarray:
+        """``batch_size`` leaves (flat indices) drawn with probability ``p_i / sum_j p_j``, stratified."""
         try:
-            return self.tree.stratified_sample(batch_size)
+            leaves, _ = self.tree.stratified_sample(batch_size, None if rng is None else rng.random(batch_size))
         except ValueError as error:
             if self.tree.total > 0.0:
                 raise
@@ -151,23 +150,16 @@ class SumTreeReplayBuffer(FlatGather, ReplayBuffer):
                 f"{type(self).__name__} holds transitions but no priorities: call reset_priorities() after "
                 "writing the storage arrays without add()"
             ) from error
+        return leaves
 
-    def _ids(self, leaves: np.ndarray) -> np.ndarray:
-        """The ids ``version * capacity + leaf`` of drawn leaves."""
+    def ids_of(self, leaves: np.ndarray) -> np.ndarray:
+        """The ids ``version * capacity + leaf`` of drawn leaves, as a batch's ``indices`` holds them: what
+        ``update_priorities`` takes (a custom loop that draws leaves itself, the diagnostics)."""
         return self._row_version[leaves // self.n_envs] * self.tree.capacity + leaves
 
-    def _gather(
-        self, leaves: np.ndarray, weights: np.ndarray, indices: np.ndarray, env: VecNormalize | None
-    ) -> PrioritizedReplayBufferSamples:
-        # A leaf is the flat index row * n_envs + env of sb3_fer.buffers.gather.
-        observations, actions, next_observations, dones, rewards, discounts = gather_transitions(self, leaves, env)
-        return PrioritizedReplayBufferSamples(
-            observations,
-            actions,
-            next_observations,
-            dones,
-            rewards,
-            discounts=discounts,
-            weights=to_tensor(self, weights),
-            indices=indices,
-        )
+    def _batch(self, indices: np.ndarray, fields: Fields) -> PrioritizedReplayBufferSamples:
+        """The batch with ``weights`` all ones and the drawn leaves' ids (PER overrides the weights)."""
+        return self._prioritized(fields, np.ones((indices.shape[0], 1), dtype=np.float32), self.ids_of(indices))
+
+    def _prioritized(self, fields: Fields, weights: np.ndarray, ids: np.ndarray) -> PrioritizedReplayBufferSamples:
+        return PrioritizedReplayBufferSamples(*fields, weights=to_tensor(self, weights), indices=ids)

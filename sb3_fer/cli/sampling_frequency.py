@@ -6,11 +6,8 @@ import argparse
 import math
 from pathlib import Path
 
+from sb3_fer.cli.common import BUFFERS
 from sb3_fer.cli.errors import UserError
-
-# The keys of ``sb3_fer.diagnostics.AGE_SAMPLERS``, sorted (tests/test_cli_startup.py keeps the two equal):
-# --samplers is checked before that import, which imports torch.
-SAMPLERS = ("cer", "cuer", "ere", "fer", "lap", "per", "tgeom", "uniform")
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -24,7 +21,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--beta1", type=float, nargs="+", default=[1.0, 0.5, 1 / 3, 0.2, 0.1], help="FER beta1 values to compare"
     )
-    parser.add_argument("--samplers", nargs="+", default=[], help="extra samplers by name (e.g. ere cer)")
+    parser.add_argument(
+        "--samplers", nargs="+", default=[], help="extra samplers: registered buffers by name (e.g. ere cer cuer)"
+    )
     parser.add_argument("--bins", type=int, default=100, help="bins of rows averaged in the plot")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("-o", "--output", type=Path, default=Path("sampling_frequency.png"), help="PNG path")
@@ -44,9 +43,9 @@ def run(args: argparse.Namespace) -> int:
     for beta1 in args.beta1:
         if not math.isfinite(beta1) or beta1 <= 0:
             raise UserError(f"--beta1 values must be finite and > 0, got {beta1}")
-    unknown = [name for name in args.samplers if name not in SAMPLERS]
+    unknown = [name for name in args.samplers if name not in BUFFERS]
     if unknown:
-        raise UserError(f"unknown sampler {unknown[0]!r}; choose from {', '.join(SAMPLERS)}")
+        raise UserError(f"unknown sampler {unknown[0]!r}; choose from {', '.join(BUFFERS)}")
     # Only now: matplotlib, and the samplers' buffers with torch (seconds), which a mistake in the flags
     # must not wait for.
     import matplotlib
@@ -56,24 +55,22 @@ def run(args: argparse.Namespace) -> int:
     import numpy as np
 
     from sb3_fer.diagnostics import (
-        AGE_SAMPLERS,
         AgeSampler,
-        fer_age_sampler,
+        buffer_age_sampler,
         imbalance,
         simulate_draw_counts,
         uniform_age_sampler,
         uniform_expected_counts,
     )
 
+    # Each sampler is the buffer itself, of N rows, over a run of N insertions (buffer_age_sampler): ERE
+    # anneals eta over it, tgeom's scale and the trees are N; PER and LAP are fed i.i.d. TD errors (a model).
     samplers: dict[str, AgeSampler] = {"uniform": uniform_age_sampler}
-    samplers.update({f"FER beta1={beta1:.3g}": fer_age_sampler(beta1) for beta1 in args.beta1})
-    # ERE anneals eta over the run: here the run is the N simulated insertions.
-    # tgeom's scale and the trees of CUER, PER and LAP are the buffer's capacity: here N rows.
-    # PER and LAP are fed i.i.d. exponential TD errors (a model: see prioritized_age_sampler).
-    sized: dict[str, dict[str, int]] = {"ere": {"n_insertions": args.n_rows}}
-    sized |= {sized_name: {"capacity": args.n_rows} for sized_name in ("tgeom", "cuer", "per", "lap")}
+    samplers.update(
+        {f"FER beta1={beta1:.3g}": buffer_age_sampler("fer", args.n_rows, beta1=beta1) for beta1 in args.beta1}
+    )
     for name in args.samplers:
-        samplers[name] = AGE_SAMPLERS[name](**sized.get(name, {}))
+        samplers[name] = buffer_age_sampler(name, args.n_rows)
 
     figure, axis = plt.subplots(figsize=(8, 4.5))
     # Per-row counts are Poisson-noisy: plot the mean draws per row over equal-width bins of rows.

@@ -1,5 +1,0 @@
-"""DDPG with LAP for rl-baselines3-zoo: ``-conf sb3_fer.zoo.ddpg_lap`` (stock SB3 feeds no priorities back)."""
-
-from sb3_fer.zoo.rl_zoo import rl_zoo_hyperparams
-
-hyperparams = rl_zoo_hyperparams("ddpg", "lap")

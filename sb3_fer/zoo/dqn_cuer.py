@@ -1,5 +1,0 @@
-"""DQN with CUER for rl-baselines3-zoo: ``-conf sb3_fer.zoo.dqn_cuer`` (the decay needs nothing fed back)."""
-
-from sb3_fer.zoo.rl_zoo import rl_zoo_hyperparams
-
-hyperparams = rl_zoo_hyperparams("dqn", "cuer")

@@ -1,5 +1,0 @@
-"""SAC with PER for rl-baselines3-zoo: ``python -m rl_zoo3.train --algo sac -conf sb3_fer.zoo.sac_per``."""
-
-from sb3_fer.zoo.rl_zoo import rl_zoo_hyperparams
-
-hyperparams = rl_zoo_hyperparams("sac", "per")

@@ -1,5 +1,0 @@
-"""TD3 with CUER for rl-baselines3-zoo: ``-conf sb3_fer.zoo.td3_cuer`` (the decay needs nothing fed back)."""
-
-from sb3_fer.zoo.rl_zoo import rl_zoo_hyperparams
-
-hyperparams = rl_zoo_hyperparams("td3", "cuer")
