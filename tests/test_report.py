@@ -104,7 +104,8 @@ def test_aggregates_match_independent_numpy(report):
     # Every fer run beats every uniform run on both envs.
     assert (fer["poi"], fer["poi_low"], fer["poi_high"]) == (1.0, 1.0, 1.0)
     assert math.isnan(row(report.aggregate, method="sac/uniform")["poi"])
-    rliable_metrics = pytest.importorskip("rliable.metrics")
+    from rliable import metrics as rliable_metrics  # a development requirement: the cross-check must not skip
+
     matrix = np.stack(scores["sac/fer"], axis=1)  # runs x tasks
     assert fer["iqm"] == pytest.approx(rliable_metrics.aggregate_iqm(matrix))
     assert rliable_metrics.probability_of_improvement(matrix, np.stack(scores["sac/uniform"], axis=1)) == 1.0
@@ -354,15 +355,32 @@ def test_cli_user_errors_are_one_line(tmp_path, capsys, setup, extra, message):
     assert err.count("\n") == 1 and err.startswith("sb3-fer report: error:") and message in err
 
 
-def test_scipy_fallback_matches_rliable_path(monkeypatch):
+def test_point_estimates_are_rliables_whatever_is_installed():
+    """One backend, scipy: the same numbers with rliable importable or not, and equal to rliable.metrics'."""
+    from rliable import metrics  # a development requirement: the cross-check must not skip
+
     rng = np.random.default_rng(2)
     strata, baseline = [rng.normal(size=4), rng.normal(size=6)], [rng.normal(size=4), rng.normal(size=5)]
-    with_library = st.iqm_estimate(strata, n_resamples=500), st.improvement_estimate(strata, baseline, n_resamples=500)
-    monkeypatch.setattr(st, "_RLIABLE_METRICS", None)
-    assert "scipy (rliable not importable)" in st.statistics_backend()
-    fallback = st.iqm_estimate(strata, n_resamples=500), st.improvement_estimate(strata, baseline, n_resamples=500)
-    for library_estimate, scipy_estimate in zip(with_library, fallback):
-        np.testing.assert_allclose(dataclasses.astuple(library_estimate), dataclasses.astuple(scipy_estimate))
+    iqm = st.iqm_estimate(strata, n_resamples=500)
+    poi = st.improvement_estimate(strata, baseline, n_resamples=500)
+    assert iqm.value == pytest.approx(float(metrics.aggregate_iqm(np.concatenate(strata)[:, None])), rel=1e-12)
+    expected = np.mean([metrics.probability_of_improvement(x[:, None], y[:, None]) for x, y in zip(strata, baseline)])
+    assert poi.value == pytest.approx(float(expected), rel=1e-12)
+    script = (
+        "import dataclasses, json, sys\n"
+        "import numpy as np\n"
+        "sys.modules['rliable'] = None  # unimportable\n"
+        "from sb3_fer.benchmark import statistics as st\n"
+        "rng = np.random.default_rng(2)\n"
+        "strata, baseline = [rng.normal(size=4), rng.normal(size=6)], [rng.normal(size=4), rng.normal(size=5)]\n"
+        "iqm = st.iqm_estimate(strata, n_resamples=500)\n"
+        "estimates = iqm, st.improvement_estimate(strata, baseline, n_resamples=500)\n"
+        "print(json.dumps([dataclasses.astuple(e) for e in estimates] + [st.statistics_backend()]))\n"
+    )
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True, timeout=120)
+    *without, backend = json.loads(done.stdout)
+    assert without == [list(dataclasses.astuple(iqm)), list(dataclasses.astuple(poi))]
+    assert backend == st.statistics_backend()
 
 
 def test_methods_are_aggregated_per_algo():

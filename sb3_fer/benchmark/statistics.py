@@ -1,11 +1,13 @@
 """Statistics of the benchmark report: bootstrap intervals, IQM and probability of improvement.
 
-Interval estimates are percentile bootstraps from :func:`scipy.stats.bootstrap` with a fixed seed. With several
-samples (one per env) scipy resamples each sample independently, which is the stratified bootstrap of rliable
-(Agarwal et al., "Deep RL at the Edge of the Statistical Precipice", NeurIPS 2021): seeds are resampled within
-each env, envs are kept. Point estimates of IQM and probability of improvement come from ``rliable.metrics`` when
-rliable is importable and from the same formulas in scipy otherwise; the bootstrap replicates always use the
-vectorised scipy forms (``rliable.library`` needs ``arch`` and draws from numpy's global random state).
+One backend, scipy, whatever else is installed, so that a report's numbers do not depend on the
+machine. Interval estimates are percentile bootstraps from :func:`scipy.stats.bootstrap` with a fixed
+seed. With several samples (one per env) scipy resamples each sample independently, which is the
+stratified bootstrap of rliable (Agarwal et al., "Deep RL at the Edge of the Statistical Precipice",
+NeurIPS 2021): seeds are resampled within each env, envs are kept. The point estimates are rliable's
+formulas, vectorised: IQM is ``scipy.stats.trim_mean`` at 25% of all runs pooled, the probability of
+improvement the Mann-Whitney ``U / (n m)`` averaged over envs. ``tests/test_report.py`` checks both
+against ``rliable.metrics`` (rliable is a development requirement, not the report's).
 """
 
 from __future__ import annotations
@@ -14,8 +16,6 @@ import inspect
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from importlib import metadata
-from types import ModuleType
 from typing import Any, TypedDict
 
 import numpy as np
@@ -35,27 +35,12 @@ class BootstrapKwargs(TypedDict):
     seed: int
 
 
-def _load_rliable_metrics() -> ModuleType | None:
-    try:
-        from rliable import metrics
-    except Exception:  # not installed, or a dependency of it fails to import: fall back to scipy
-        return None
-    return metrics
-
-
-_RLIABLE_METRICS = _load_rliable_metrics()
-
-
 def statistics_backend() -> str:
     """Which library computes the aggregate metrics, as one line for the report."""
-    scipy_part = f"confidence intervals: stratified {BOOTSTRAP_METHOD} bootstrap, scipy.stats.bootstrap"
-    if _RLIABLE_METRICS is None:
-        return f"point estimates: scipy (rliable not importable); {scipy_part}"
-    try:
-        version = metadata.version("rliable")
-    except metadata.PackageNotFoundError:
-        version = "unknown version"
-    return f"point estimates: rliable.metrics ({version}); {scipy_part}"
+    return (
+        "point estimates: scipy (trim_mean, mannwhitneyu; rliable's formulas); confidence intervals: "
+        f"stratified {BOOTSTRAP_METHOD} bootstrap, scipy.stats.bootstrap"
+    )
 
 
 @dataclass(frozen=True)
@@ -231,11 +216,7 @@ def iqm_estimate(
         ``nan`` bounds when an env has fewer than two runs (a stratum that cannot be resampled).
     """
     samples = [np.asarray(scores, dtype=float).ravel() for scores in scores_per_env]
-    if _RLIABLE_METRICS is not None:
-        # rliable wants a (runs x tasks) matrix; the trimmed mean pools all entries, so one column is equivalent.
-        value = float(_RLIABLE_METRICS.aggregate_iqm(np.concatenate(samples)[:, None]))
-    else:
-        value = float(interquartile_mean(*samples))
+    value = float(interquartile_mean(*samples))
     return _with_interval(value, samples, interquartile_mean, n_resamples, confidence, seed)
 
 
@@ -265,15 +246,5 @@ def improvement_estimate(
     pairs: list[np.ndarray] = []
     for x, y in zip(method_scores, baseline_scores):
         pairs += [np.asarray(x, dtype=float).ravel(), np.asarray(y, dtype=float).ravel()]
-    if _RLIABLE_METRICS is not None:
-        value = float(
-            np.mean(
-                [
-                    _RLIABLE_METRICS.probability_of_improvement(x[:, None], y[:, None])
-                    for x, y in zip(pairs[::2], pairs[1::2])
-                ]
-            )
-        )
-    else:
-        value = float(probability_of_improvement(*pairs))
+    value = float(probability_of_improvement(*pairs))
     return _with_interval(value, pairs, probability_of_improvement, n_resamples, confidence, seed)
