@@ -1,6 +1,7 @@
 """Hyperparameter files: every entry builds a model; the rl_zoo3 modules are the same content with real objects."""
 
 import importlib
+import sys
 
 import pytest
 import stable_baselines3
@@ -8,7 +9,14 @@ from stable_baselines3.common.buffers import ReplayBuffer
 
 from sb3_fer.algorithms import ALGOS
 from sb3_fer.buffers import buffer_names, get_buffer_class
-from sb3_fer.zoo import SB3_FER_ONLY_KEYS, load_entries, load_hyperparams, parse_hyperparams, parse_override
+from sb3_fer.zoo import (
+    HYPERPARAMS_DIR,
+    SB3_FER_ONLY_KEYS,
+    load_entries,
+    load_hyperparams,
+    parse_hyperparams,
+    parse_override,
+)
 from sb3_fer.zoo.builder import build_model, make_env
 from sb3_fer.zoo.references import referenced_class
 from sb3_fer.zoo.resolve import resolve_config
@@ -118,3 +126,23 @@ def test_ere_anneals_over_the_run_unless_told_otherwise():
     assert model.replay_buffer.anneal_timesteps == 1234
     config.buffer_kwargs = {"anneal_timesteps": 99}
     assert build_model("sac", make_env("Pendulum-v1", 1, 0, None), config, seed=0).replay_buffer.anneal_timesteps == 99
+
+
+def test_buffer_modules_are_made_for_every_registered_buffer_and_only_those(monkeypatch):
+    from sb3_fer.buffers import registry
+    from sb3_fer.buffers.per import PERReplayBuffer
+    from sb3_fer.zoo import buffer_modules
+
+    assert sorted(buffer_modules._ALGORITHMS) == sorted(ALGOS) == sorted(p.stem for p in HYPERPARAMS_DIR.glob("*.yml"))
+    for name in [*buffer_names(), "nope"]:
+        expected = name not in ("fer", "nope")
+        assert (buffer_modules.parse_module_name(f"sb3_fer.zoo.sac_{name}") is not None) is expected, name
+    for missing in ("sb3_fer.zoo.sac_fer", "sb3_fer.zoo.sac_nope", "sb3_fer.zoo.ppo_per", "sb3_fer.zoo.nope"):
+        with pytest.raises(ModuleNotFoundError):
+            importlib.import_module(missing)
+    # A buffer registered by a user gets its modules, with no file of its own.
+    monkeypatch.setitem(registry._REGISTRY, "my_per", (PERReplayBuffer, None))
+    monkeypatch.delitem(sys.modules, "sb3_fer.zoo.td3_my_per", raising=False)
+    module = importlib.import_module("sb3_fer.zoo.td3_my_per")
+    assert module.hyperparams == importlib.import_module("sb3_fer.zoo.td3_per").hyperparams
+    assert "feed no priorities back" in module.__doc__

@@ -1,5 +1,10 @@
-"""Zoo-style configuration: hyperparameter files, their parsing, and model construction."""
+"""Zoo-style configuration: hyperparameter files, their parsing, and model construction.
 
+Importing it makes the ``sb3_fer.zoo.<algo>_<buffer>`` rl_zoo3 modules importable
+(``sb3_fer.zoo.buffer_modules``).
+"""
+
+from sb3_fer.zoo import buffer_modules
 from sb3_fer.zoo.hyperparams import (
     HYPERPARAMS_DIR,
     SB3_FER_ONLY_KEYS,
@@ -9,6 +14,8 @@ from sb3_fer.zoo.hyperparams import (
     parse_hyperparams,
     parse_override,
 )
+
+buffer_modules.install()
 
 __all__ = [
     "HYPERPARAMS_DIR",

@@ -5,7 +5,7 @@ it selects its buffer, sets every SAC-FER option of ``sb3_fer.SAC`` that can cha
 that it means the same whatever the defaults are; not ``kl_diagnostics``) and the buffer keys it
 names, on top of the entry's own values (so ``beta1`` comes from the entry unless the variant fixes
 it). ``fer-paper`` is the paper's method; ``fer-window`` equals the package's ``fer`` entries as
-shipped (the default since issue #11); the others are the ablation arms and repair candidates of
+shipped (the default since 0.2.0); the others are the ablation arms and repair candidates of
 ``docs/sac-fer-variants.md``.
 """
 
@@ -70,7 +70,7 @@ VARIANTS: dict[str, Variant] = {
 }
 
 
-# Repair candidates (issue #11), defined before any of them was run: the ablation showed the eq. 18 term
+# Repair candidates, defined before any of them was run: the ablation showed the eq. 18 term
 # alone collapsing on racetrack (per-sample KLs past D_max for half the batch, ent_coef held high) and
 # eq. 17 fed by the outlier-dominated batch mean pinning the window low on Pendulum.
 VARIANTS.update(
