@@ -19,9 +19,12 @@ if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
 # Panels drawn on a log axis: quantities that span orders of magnitude and are > 0.
-_LOG_SCALE = {"fer/kl_mean", "fer/kl_median", "train/ent_coef"}
+_LOG_SCALE = {"fer/kl_mean", "fer/kl_median", "train/ent_coef", "probe/critic_loss_recent", "probe/critic_loss_old"}
 _PANELS = ("fer/sigma_over_n", "fer/kl_median", "fer/kl_mean", "fer/kl_clamped_fraction", "fer/log_std_mean",
-           "train/ent_coef")  # fmt: skip
+           "train/ent_coef",
+           # bench --critic-probe (sb3_fer.diagnostics.critic_probe), at each evaluation
+           "probe/q_bias_relative", "probe/critic_loss_recent", "probe/critic_loss_old", "probe/age",
+           "probe/saturation")  # fmt: skip
 
 
 def plot_env_diagnostics(results: pd.DataFrame, diagnostics: pd.DataFrame, env: str, methods: Sequence[str]) -> Figure:

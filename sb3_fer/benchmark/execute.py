@@ -32,6 +32,9 @@ if TYPE_CHECKING:
     from stable_baselines3.common.base_class import BaseAlgorithm
     from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 
+    from sb3_fer.diagnostics.critic_probe import CriticProbe
+    from sb3_fer.zoo.hyperparams import RunConfig
+
 DEFAULT_CHECKPOINT_FREQ = 10_000
 
 
@@ -174,6 +177,7 @@ class _Run:
         self.eval_env = eval_env
         self.model = cast("OffPolicyAlgorithm", build_model(spec.algo, self.env, config, seed=spec.seed, device=device))
         self.clock, self.averager, self.rows = RunClock(), ScalarAverager(), RunRows()
+        self.probe = self._critic_probe(config) if spec.critic_probe else None
         self.checkpoint: ResumableCheckpoint | None = None
         if checkpoint_freq > 0:
             try:
@@ -185,10 +189,27 @@ class _Run:
                 self.checkpoint = ResumableCheckpoint(
                     checkpoints,
                     checkpoint_freq,
-                    state={"clock": self.clock, "diagnostics": self.averager, "rows": self.rows},
+                    state={
+                        "clock": self.clock,
+                        "diagnostics": self.averager,
+                        "rows": self.rows,
+                        **({} if self.probe is None else {"probe": self.probe}),
+                    },
                     settings=self.settings,
                     handle_signals=False,  # execute_run's on_stop_signals covers the whole run
                 )
+
+    def _critic_probe(self, config: RunConfig) -> CriticProbe:
+        from sb3_fer.diagnostics.critic_probe import CriticProbe
+
+        if config.env_wrapper or config.frame_stack or config.normalize is not None:
+            raise ValueError(
+                f"{self.spec.run_id}: --critic-probe runs its episodes in the bare env, but the entry wraps it "
+                "(env_wrapper, frame_stack or normalize)"
+            )
+        probe = CriticProbe(self.spec.env, probe_freq=self.spec.n_timesteps + 1, seed=self.spec.seed + 20_000)
+        probe.init_callback(self.model)  # the bench calls probe() at each evaluation
+        return probe
 
     def record(self, step: int, mean_return: float) -> None:
         """Append the evaluation row of ``step`` and the diagnostics averaged since the last one."""
@@ -198,7 +219,7 @@ class _Run:
         wall = self.clock.elapsed()
         labels = {**self.spec.labels(), "step": step}
         self.rows.append(self.out, [{**labels, "return": f"{mean_return:.4f}", "wall": f"{wall:.2f}"}], RESULTS_CSV)
-        means = self.averager.pop_means().items()
+        means = [*self.averager.pop_means().items(), *(self.probe.probe().items() if self.probe else ())]
         diagnostics: list[dict[str, object]] = [
             {**labels, "name": key, "value": f"{value:.6g}"} for key, value in means
         ]

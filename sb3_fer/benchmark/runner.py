@@ -51,6 +51,7 @@ def plan_runs(
     conf: str | None = None,
     shard: tuple[int, int] = (0, 1),
     params: Sequence[str] = (),
+    critic_probe: bool = False,
 ) -> list[RunSpec]:
     """The grid, seeds first within each (env, buffer) so that partial results cover every method.
 
@@ -59,7 +60,7 @@ def plan_runs(
     """
     index, count = shard
     grid = [
-        RunSpec(env, algo, buffer, seed, n_timesteps, eval_freq, eval_episodes, conf, tuple(params))
+        RunSpec(env, algo, buffer, seed, n_timesteps, eval_freq, eval_episodes, conf, tuple(params), critic_probe)
         for seed in (range(seeds) if isinstance(seeds, int) else seeds)
         for env in envs
         for buffer in buffers

@@ -42,7 +42,7 @@ CSV_COLUMNS = {RESULTS_CSV: RESULT_COLUMNS, DIAGNOSTICS_CSV: DIAGNOSTIC_COLUMNS}
 
 SUMMARY_FIELDS = (
     # The run's RunSpec (sb3_fer.benchmark.spec), field by field.
-    *("env", "algo", "buffer", "seed", "n_timesteps", "eval_freq", "eval_episodes", "conf", "params"),
+    *("env", "algo", "buffer", "seed", "n_timesteps", "eval_freq", "eval_episodes", "conf", "params", "critic_probe"),
     "run_id",
     "wall",  # seconds from start to end, resumes included
     "env_steps_per_second",  # over the seconds spent in learn()
@@ -53,10 +53,10 @@ SUMMARY_FIELDS = (
     "settings",  # what defines its results, compared before a run is reused (sb3_fer.benchmark.provenance)
     "versions",  # python, CPU model and packages of the process that finished it (provenance.package_versions); noted
 )
-"""The keys of ``runs/<run>.json`` as written now. Runs of older versions lack some of them (``learning_starts``,
-``params_sha256``, ``resumed_at``, ``settings``, ``versions``): readers take each with ``.get``. Older runs also
-name ``last_evaluation_return`` ``final_return``, which is the report's name for the mean of the last evaluations:
-:func:`summary_last_evaluation` reads either."""
+"""The keys of ``runs/<run>.json`` as written now. Runs of older versions lack some of them (``critic_probe``,
+``learning_starts``, ``params_sha256``, ``resumed_at``, ``settings``, ``versions``): readers take each with
+``.get``. Older runs also name ``last_evaluation_return`` ``final_return``, which is the report's name for the
+mean of the last evaluations: :func:`summary_last_evaluation` reads either."""
 
 _SEPARATOR = "__"
 _SEED_PREFIX = "seed"
@@ -152,7 +152,7 @@ def summary_last_evaluation(summary: Mapping[str, object]) -> float | None:
 
 
 def summary_learning_starts(summary: Mapping[str, object]) -> int | None:
-    """The run's ``learning_starts``: recorded since issue #24, else its resolved hyperparameters' when they name it,
+    """The run's ``learning_starts``: recorded in newer summaries, else its resolved hyperparameters' when they name it,
     else None (unknown: SB3's default applied, or the run predates recorded settings)."""
     value = summary.get("learning_starts")
     if value is None:

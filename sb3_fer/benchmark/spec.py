@@ -30,6 +30,7 @@ class RunSpec:
     eval_episodes: int = 10
     conf: str | None = None
     params: tuple[str, ...] = ()
+    critic_probe: bool = False  # sb3_fer.diagnostics.critic_probe's probe/* rows at every evaluation
 
     @property
     def run_id(self) -> str:
@@ -62,6 +63,7 @@ class RunSpec:
             "eval_freq": self.eval_freq,
             "eval_episodes": self.eval_episodes,
             "sb3_fer_version": __version__,
+            "critic_probe": self.critic_probe,
         }
         return ResolvedRun(self, config, settings)
 

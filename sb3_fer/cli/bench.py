@@ -104,6 +104,13 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     add_checkpoint_dir_argument(parser, "CKPT/<name of -o>/<run>/, each holding the run's rows so far")
     parser.add_argument("--shard", type=_shard, default=(0, 1), help="run only shard i of n (0-based), e.g. 0/2")
     parser.add_argument(
+        "--critic-probe",
+        action="store_true",
+        help="TD3/DDPG: at every evaluation also write probe/* rows to diagnostics.csv (Q over-estimation against "
+        "Monte-Carlo returns, TD error on the newest and oldest rows, sampled age, action saturation); "
+        "changes nothing the run learns",
+    )
+    parser.add_argument(
         "--status",
         action="store_true",
         help="print where each run of the grid stands in DIR (finished, resumable from a checkpoint, to restart, "
@@ -204,6 +211,8 @@ def run(args: argparse.Namespace) -> int:
             raise UserError(f"--checkpoint-dir {args.checkpoint_dir} has no effect with --checkpoint-freq 0")
         if not args.status:
             check_output_dir("--checkpoint-dir", args.checkpoint_dir)
+    if args.critic_probe and args.algo not in ("td3", "ddpg"):
+        raise UserError(f"--critic-probe measures TD3 and DDPG critics, not --algo {args.algo}")
     if args.ray is not None:
         if args.jobs != 1:
             raise UserError("--jobs is for local runs; with --ray, Ray runs as many as the cluster has CPUs")
@@ -228,6 +237,7 @@ def run(args: argparse.Namespace) -> int:
         args.conf,
         args.shard,
         args.hyperparams,
+        args.critic_probe,
     )
     if args.status:
         print_status(specs, args.output, args.checkpoint_freq, args.checkpoint_dir)
