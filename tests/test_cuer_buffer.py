@@ -97,7 +97,7 @@ def test_algorithms_get_the_whole_method_without_feeding_anything_back(algo_clas
 
 def test_a_priority_that_underflows_stays_drawable(counter_spaces):
     """0.5 ** 1280 is 0 in float64: the buffer floors it at the smallest normal float, never empties the leaf."""
-    from sb3_fer.buffers.sum_tree_replay import MIN_PRIORITY
+    from sb3_fer.buffers.sum_tree_replay import TINY_PRIORITY
 
     obs_space, act_space = counter_spaces
     buffer = CUERReplayBuffer(4, obs_space, act_space, psi=2.0)
@@ -105,7 +105,7 @@ def test_a_priority_that_underflows_stays_drawable(counter_spaces):
     np.random.seed(0)
     for _ in range(20):  # the only transition, drawn 64 times a batch
         assert buffer.sample(64).observations[:, 0].tolist() == [0.0] * 64
-    assert buffer.tree.get(np.array([0]))[0] == MIN_PRIORITY > 0.0
+    assert buffer.tree.get(np.array([0]))[0] == TINY_PRIORITY > 0.0
     fill_with_counter(buffer, 1, start=1)  # a new one enters at 1 and takes all but ~1e-308 of the mass
     assert buffer.sample(64).observations[:, 0].tolist() == [1.0] * 64
 

@@ -23,7 +23,7 @@ class SAC(ReplayHooks, StockSAC):
     """``stable_baselines3.SAC`` that knows FER, PER and LAP buffers; with any other it *is* stock SAC.
 
     With a ``FERReplayBuffer`` and the defaults it is FER's window alone, the package's default since
-    issue #11 (``docs/sac-fer-variants.md``), and its update is stock SAC's: nothing KL-related is
+    0.2.0 (``docs/sac-fer-variants.md``), and its update is stock SAC's: nothing KL-related is
     stored or computed. With ``kl_coef > 0`` it adds ``-kl_coef * min(KL(pi_current || pi_old),
     d_kl_max)`` per sample to the actor loss (eq. 18), and with the buffer's ``d_kl_mid`` set it
     reports each batch's KL statistic (``window_kl``) to the buffer for the local window adjustment

@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 from stable_baselines3.common.vec_env import VecNormalize
 
-from sb3_fer.buffers.sum_tree_replay import MIN_PRIORITY, PrioritizedReplayBufferSamples, SumTreeReplayBuffer
+from sb3_fer.buffers.sum_tree_replay import TINY_PRIORITY, PrioritizedReplayBufferSamples, SumTreeReplayBuffer
 from sb3_fer.validation import check_buffer_arguments, check_number
 
 
@@ -101,7 +101,7 @@ class CUERReplayBuffer(SumTreeReplayBuffer):
         batch_size : int
             The batch's size, which is ``psi`` when ``psi`` is None.
         """
-        self.tree.scale(leaves, self._decay(batch_size), floor=MIN_PRIORITY)
+        self.tree.scale(leaves, self._decay(batch_size), floor=TINY_PRIORITY)
 
     def sample(  # type: ignore[override]
         self, batch_size: int, env: VecNormalize | None = None
@@ -126,5 +126,5 @@ class CUERReplayBuffer(SumTreeReplayBuffer):
         """The tree's draw, then the decay of each drawn leaf (once per occurrence)."""
         factor = self._decay(batch_size)  # refuse a batch it cannot decay before drawing it
         leaves = super()._draw(batch_size, n_rows, rng)
-        self.tree._scale(leaves, factor, MIN_PRIORITY)  # decay_drawn without its checks: the tree drew them
+        self.tree._scale(leaves, factor, TINY_PRIORITY)  # decay_drawn without its checks: the tree drew them
         return leaves

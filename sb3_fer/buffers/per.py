@@ -21,7 +21,7 @@ import torch as th
 from stable_baselines3.common.vec_env import VecNormalize
 
 from sb3_fer.buffers.sampling import Fields, caller_stacklevel
-from sb3_fer.buffers.sum_tree_replay import MIN_PRIORITY, PrioritizedReplayBufferSamples, SumTreeReplayBuffer
+from sb3_fer.buffers.sum_tree_replay import TINY_PRIORITY, PrioritizedReplayBufferSamples, SumTreeReplayBuffer
 from sb3_fer.validation import check_buffer_arguments, check_number
 
 __all__ = ["PERReplayBuffer", "PrioritizedReplayBufferSamples"]
@@ -119,11 +119,11 @@ class PERReplayBuffer(SumTreeReplayBuffer):
                 stacklevel=caller_stacklevel(),
             )
         # With beta 0 (LAP's) every weight is 1 whatever p_min is.
-        min_priority = self.tree.min if self._beta > 0.0 else 1.0
+        p_min = self.tree.min if self._beta > 0.0 else 1.0
         weights, ids = _weights_and_ids(
             indices,
             self.tree.get(indices),
-            min_priority,
+            p_min,
             self._beta,
             self._row_version,
             self.tree.capacity,
@@ -179,7 +179,7 @@ class PERReplayBuffer(SumTreeReplayBuffer):
 def _weights_and_ids(
     leaves: np.ndarray,
     priorities: np.ndarray,
-    min_priority: float,
+    p_min: float,
     beta: float,
     row_version: np.ndarray,
     capacity: int,
@@ -191,7 +191,7 @@ def _weights_and_ids(
     ids = np.empty(leaves.shape[0], dtype=np.int64)
     for i in range(leaves.shape[0]):
         # x ** -0.0 is 1 for every x: skip the pow (LAP's weights, 256 of them per batch).
-        weights[i, 0] = 1.0 if beta == 0.0 else (priorities[i] / min_priority) ** -beta
+        weights[i, 0] = 1.0 if beta == 0.0 else (priorities[i] / p_min) ** -beta
         ids[i] = row_version[leaves[i] // n_envs] * capacity + leaves[i]
     return weights, ids
 
@@ -207,7 +207,7 @@ def _fresh_priorities(
     n_envs: int,
     row_version: np.ndarray,
 ) -> tuple[np.ndarray, np.ndarray, float, int, bool]:
-    """Leaves and priorities ``max((max(|td|, floor) + eps) ** alpha, MIN_PRIORITY)`` of the ids whose slot still holds
+    """Leaves and priorities ``max((max(|td|, floor) + eps) ** alpha, TINY_PRIORITY)`` of the ids whose slot still holds
     the sampled transition (its row's version unchanged), in order, and the largest priority (inf on
     overflow); then the number of non-finite ``td`` and whether an id is negative (either voids the
     rest: the caller raises)."""
@@ -224,7 +224,7 @@ def _fresh_priorities(
         version, leaf = ids[i] // capacity, ids[i] % capacity
         if row_version[leaf // n_envs] != version:
             continue  # overwritten or invalidated since it was sampled: the update is stale
-        priority = max((max(abs(td[i]), floor) + eps) ** alpha, MIN_PRIORITY)
+        priority = max((max(abs(td[i]), floor) + eps) ** alpha, TINY_PRIORITY)
         leaves[count], priorities[count] = leaf, priority
         largest = max(largest, priority)
         count += 1

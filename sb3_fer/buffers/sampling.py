@@ -28,6 +28,7 @@ from types import FrameType
 from typing import Any
 
 import numpy as np
+import torch as th
 from stable_baselines3.common.buffers import ReplayBuffer
 from stable_baselines3.common.type_aliases import ReplayBufferSamples
 from stable_baselines3.common.vec_env import VecNormalize
@@ -36,7 +37,7 @@ from sb3_fer.buffers.gather import FlatGather, flat_indices, gather_transitions
 from sb3_fer.buffers.rows import check_not_empty, rows_from_ages
 from sb3_fer.validation import check_int
 
-Fields = tuple[Any, ...]
+Fields = tuple[th.Tensor, th.Tensor, th.Tensor, th.Tensor, th.Tensor, "th.Tensor | None"]
 """``gather_transitions``' ``(observations, actions, next_observations, dones, rewards, discounts)``."""
 
 

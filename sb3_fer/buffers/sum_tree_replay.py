@@ -27,7 +27,7 @@ from sb3_fer.buffers.sampling import DrawReplayBuffer, Fields
 from sb3_fer.buffers.sum_tree import SumTree
 from sb3_fer.validation import check_number
 
-MIN_PRIORITY = np.finfo(np.float64).tiny
+TINY_PRIORITY = np.finfo(np.float64).tiny
 """Smallest priority stored: keeps a valid transition's leaf non-empty even if its priority underflows,
 since an empty leaf means "cannot be sampled"."""
 
