@@ -293,6 +293,17 @@ benchmarks/results/td3-100k/report:
 - --finished-only
 - -o
 - benchmarks/results/td3-100k/report
+# RESULTS 8.3
+benchmarks/results/halfcheetah-td3-100k-seeds3456/report:
+- report
+- benchmarks/results/td3-100k
+- benchmarks/results/halfcheetah-td3-100k-seeds3456
+- --finished-only
+- --buffers
+- uniform
+- fer
+- -o
+- benchmarks/results/halfcheetah-td3-100k-seeds3456/report
 # RESULTS 8.1
 benchmarks/results/ddpg-100k/report:
 - report
