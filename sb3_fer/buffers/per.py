@@ -120,9 +120,11 @@ class PERReplayBuffer(SumTreeReplayBuffer):
             )
         # With beta 0 (LAP's) every weight is 1 whatever p_min is.
         p_min = self.tree.min if self._beta > 0.0 else 1.0
+        priorities = self._drawn_priorities  # those the draw of these indices was proportional to
+        assert priorities is not None and priorities.shape == indices.shape  # set by _draw
         weights, ids = _weights_and_ids(
             indices,
-            self.tree.get(indices),
+            priorities,
             p_min,
             self._beta,
             self._row_version,

@@ -82,6 +82,11 @@ class DrawReplayBuffer(FlatGather, ReplayBuffer):
         indices = self._draw(batch_size, check_not_empty(self), None)
         return self._batch(indices, gather_transitions(self, indices, env))
 
+    @classmethod
+    def draws_ages(cls) -> bool:
+        """Whether it is a row sampler (``_draw_ages``), rather than a sampler of flat indices (``_draw``)."""
+        return cls._draw is DrawReplayBuffer._draw
+
     def _draw(self, batch_size: int, n_rows: int, rng: np.random.Generator | None) -> np.ndarray:
         """Flat indices of one batch: rows of the ages ``_draw_ages`` draws, env columns uniform."""
         return flat_indices(self, rows_from_ages(self, self._draw_ages(batch_size, n_rows, rng)))

@@ -139,10 +139,16 @@ class SumTreeReplayBuffer(DrawReplayBuffer):
         self._row_version += 1
         self.tree.build(np.repeat(row_priority, self.n_envs))
 
+    # The priorities of the leaves the latest _draw returned, as the tree held them then: sample()'s _batch
+    # reads them (PER's weights) instead of looking the leaves up again. A class default, for old pickles.
+    _drawn_priorities: np.ndarray | None = None
+
     def _draw(self, batch_size: int, n_rows: int, rng: np.random.Generator | None) -> np.ndarray:
         """``batch_size`` leaves (flat indices) drawn with probability ``p_i / sum_j p_j``, stratified."""
         try:
-            leaves, _ = self.tree.stratified_sample(batch_size, None if rng is None else rng.random(batch_size))
+            leaves, self._drawn_priorities = self.tree.stratified_sample(
+                batch_size, None if rng is None else rng.random(batch_size)
+            )
         except ValueError as error:
             if self.tree.total > 0.0:
                 raise

@@ -70,14 +70,13 @@ def buffer_age_sampler(name: str, capacity: int = 100_000, td_scale: float = 1.0
     feeds_back = hasattr(buffer, "update_priorities")
     if feeds_back:
         buffer.priorities_fed_back = True  # type: ignore[attr-defined]
-    draws_rows = type(buffer)._draw is DrawReplayBuffer._draw
     row = np.zeros((1, 1), dtype=np.float32)
 
     def sample(n_filled: int, batch_size: int, rng: np.random.Generator) -> np.ndarray:
         if n_filled != buffer.pos + 1 or buffer.full:
             raise ValueError(f"a buffer's age sampler takes n_filled = 1, 2, ... <= {capacity}; got {n_filled}")
         buffer.add(row, row, row, np.zeros(1), np.zeros(1), [{}])
-        if draws_rows:
+        if buffer.draws_ages():
             return buffer._draw_ages(batch_size, n_filled, rng)
         leaves = buffer._draw(batch_size, n_filled, rng)
         if feeds_back:

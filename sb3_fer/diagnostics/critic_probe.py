@@ -155,7 +155,7 @@ class CriticProbe(BaseCallback):
         """A batch of ages by the buffer's own law; None for a buffer that draws no ages (the sum trees)."""
         if not isinstance(buffer, DrawReplayBuffer):
             return self.rng.integers(0, n_rows, size=self.batch_size)  # SB3's ReplayBuffer: uniform
-        if type(buffer)._draw is not DrawReplayBuffer._draw:
+        if not buffer.draws_ages():
             return None
         return copy.copy(buffer)._draw_ages(self.batch_size, n_rows, self.rng)
 
