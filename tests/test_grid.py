@@ -47,6 +47,8 @@ def test_a_grid_file_runs_what_its_flags_run(tmp_path):
          "seeds must be an integer >= 1 (seeds 0..K-1) or a list of distinct seeds >= 0, got [3, 3]"),
         ("algo: sac\nenvs: [Pendulum-v1]\nbuffers: [fer]\nseeds: [-1]\nn_timesteps: 10\noutput: o\n",
          "seeds must be an integer >= 1 (seeds 0..K-1) or a list of distinct seeds >= 0, got [-1]"),
+        ("algo: td3\nenvs: [Pendulum-v1]\nbuffers: [fer]\nseeds: 1\nn_timesteps: 10\noutput: o\ncritic_probe: 1\n",
+         "critic_probe must be true or false, got 1"),
         ("- a list\n", "expected a mapping of keys, got list"),
     ],
 )  # fmt: skip
@@ -79,3 +81,25 @@ def test_bench_refuses_grid_flags_beside_a_grid_in_one_line(tmp_path, capsys):
     )
     assert main(["bench", "--env", "Pendulum-v1", "-o", str(tmp_path / "x")]) == 2
     assert "-n is required (or give a --grid file)" in capsys.readouterr().err
+
+
+def test_a_grid_turns_the_critic_probe_on_and_refuses_the_flag_beside_it(tmp_path, monkeypatch, capsys):
+    import sb3_fer.benchmark.runner as runner
+
+    planned = []
+    monkeypatch.setattr(runner, "run_benchmark", lambda specs, *args, **kwargs: planned.extend(specs) or [])
+    grid = tmp_path / "grid.yml"
+    text = "algo: td3\nenvs: [Pendulum-v1]\nbuffers: [uniform, fer]\nseeds: 1\nn_timesteps: 10\neval_freq: 5\n"
+    text += f"output: {tmp_path / 'o'}\n"
+    grid.write_text(text + "critic_probe: true\n")
+    assert main(["bench", "--grid", str(grid)]) == 0
+    assert [(spec.buffer, spec.critic_probe) for spec in planned] == [("uniform", True), ("fer", True)]
+    planned.clear()
+    grid.write_text(text)
+    assert main(["bench", "--grid", str(grid)]) == 0
+    assert [spec.critic_probe for spec in planned] == [False, False]
+    assert main(["bench", "--grid", str(grid), "--critic-probe"]) == 2
+    assert capsys.readouterr().err.strip().endswith(f"--grid {grid} defines the runs: drop --critic-probe")
+    grid.write_text(text.replace("td3", "sac") + "critic_probe: true\n")
+    assert main(["bench", "--grid", str(grid)]) == 2
+    assert "--critic-probe measures TD3 and DDPG critics, not --algo sac" in capsys.readouterr().err

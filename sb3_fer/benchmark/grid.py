@@ -11,6 +11,7 @@ A grid file holds what defines the runs, with the names of ``sb3-fer bench``'s f
     eval_episodes: 10                          # optional, default 10
     conf: null                                 # optional hyperparameter file, default the package's
     params: []                                 # optional -params overrides, e.g. ["learning_starts:1000"]
+    critic_probe: false                        # optional, TD3/DDPG: also write probe/* diagnostics
     output: benchmarks/results/td3-100k        # results directory, relative to the working directory
 
 How the grid runs (``--jobs``, ``--ray``, ``--shard``, ``--checkpoint-freq``) stays on the command
@@ -40,6 +41,7 @@ class Grid:
     eval_episodes: int = 10
     conf: str | None = None
     params: tuple[str, ...] = ()
+    critic_probe: bool = False
 
 
 _REQUIRED = ("algo", "envs", "buffers", "seeds", "n_timesteps", "output")
@@ -79,6 +81,9 @@ def load_grid(path: str | Path) -> Grid:
             value = tuple(value)
         elif key == "seeds":
             value = _seeds(path, value)
+        elif key == "critic_probe":
+            if not isinstance(value, bool):
+                raise ValueError(f"grid file {path}: critic_probe must be true or false, got {value!r}")
         elif key in _INTS:
             if isinstance(value, bool) or not isinstance(value, int) or value < 1:
                 raise ValueError(f"grid file {path}: {key} must be an integer >= 1, got {value!r}")

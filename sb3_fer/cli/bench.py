@@ -156,7 +156,7 @@ def resolve_grid_flags(args: argparse.Namespace) -> None:
     if args.grid is not None:
         given = [
             flag for name, (flag, _) in _GRID_FLAGS.items() if name != "output" and getattr(args, name) is not None
-        ]
+        ] + ["--critic-probe"] * args.critic_probe
         if given:
             raise UserError(f"--grid {args.grid} defines the runs: drop {', '.join(given)}")
         try:
@@ -165,7 +165,7 @@ def resolve_grid_flags(args: argparse.Namespace) -> None:
             raise UserError(str(error)) from None
         args.algo, args.env, args.buffers, args.seeds = grid.algo, list(grid.envs), list(grid.buffers), grid.seeds
         args.n_timesteps, args.eval_freq, args.eval_episodes = grid.n_timesteps, grid.eval_freq, grid.eval_episodes
-        args.conf, args.hyperparams = grid.conf, list(grid.params)
+        args.conf, args.hyperparams, args.critic_probe = grid.conf, list(grid.params), grid.critic_probe
         if args.output is None:
             args.output = Path(grid.output)
         return
