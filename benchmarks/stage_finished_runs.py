@@ -15,7 +15,8 @@ import argparse
 import subprocess
 from pathlib import Path
 
-from sb3_fer.benchmark.schema import CSV_COLUMNS, RUN_KEY, finished_run_ids, run_id, summary_path
+from sb3_fer.benchmark.results_dir import ResultsDir
+from sb3_fer.benchmark.schema import CSV_COLUMNS, RUN_KEY, run_id
 
 
 def finished_rows(path: Path, finished: set[str]) -> tuple[bytes, int, int] | None:
@@ -31,7 +32,8 @@ def finished_rows(path: Path, finished: set[str]) -> tuple[bytes, int, int] | No
 
 
 def stage(directory: Path) -> None:
-    finished = finished_run_ids(directory)
+    results = ResultsDir(directory)
+    finished = results.finished()
     for name in CSV_COLUMNS:
         path = directory / name
         if not path.exists():
@@ -48,7 +50,7 @@ def stage(directory: Path) -> None:
         print(f"{path}: staged {kept} of {total} rows")
     # The summaries of the runs whose rows were staged, by name: not one that finished meanwhile, nor a
     # summary being written (runs/.<run>.json.tmp<pid>).
-    summaries = [str(summary_path(directory, run)) for run in sorted(finished)]
+    summaries = [str(results.summary_path(run)) for run in sorted(finished)]
     if summaries:
         subprocess.run(["git", "add", "--", *summaries], check=True)
     print(f"{directory}: {len(finished)} finished runs staged")

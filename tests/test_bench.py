@@ -11,6 +11,7 @@ import torch
 from sb3_fer.benchmark import schema
 from sb3_fer.benchmark.provenance import cpu_model
 from sb3_fer.benchmark.results import run_learning_starts, version_notes
+from sb3_fer.benchmark.results_dir import ResultsDir
 from sb3_fer.benchmark.runner import plan_runs
 from sb3_fer.cli.main import main
 
@@ -140,17 +141,17 @@ def test_jobs_1_prints_each_evaluation_and_run_as_it_finishes(tmp_path):
         for line in process.stdout:
             lines.append(line.rstrip("\n"))
             if line.startswith(f"[{first}] step        0"):
-                assert process.poll() is None and not schema.summary_path(out, first).exists()
+                assert process.poll() is None and not ResultsDir(out).summary_path(first).exists()
             if line.startswith(f"done {first}:"):
                 # The first run's line comes before the second run has finished, not at the end.
-                assert process.poll() is None and not schema.summary_path(out, second).exists()
+                assert process.poll() is None and not ResultsDir(out).summary_path(second).exists()
     assert process.returncode == 0
     evaluations = [f"[{run}] step {step:>8d}" for run in (first, second) for step in (0, 150, 300)]
     progress = [line for line in lines if line.startswith(("[", "done "))]
     assert [line.partition("  return")[0] for line in progress if line.startswith("[")] == evaluations
     assert [progress.index(line) for line in progress if line.startswith("done ")] == [3, 7]
     for run, index in ((first, 3), (second, 7)):
-        summary = schema.read_summary(out, run)
+        summary = ResultsDir(out).summary(run)
         assert progress[index] == (
             f"done {run}: last evaluation {summary['last_evaluation_return']:.1f}, wall {summary['wall']:.1f}s, "
             f"{summary['env_steps_per_second']:.1f} env steps/s"

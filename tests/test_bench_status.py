@@ -2,8 +2,8 @@
 
 import json
 
+from sb3_fer.benchmark.results_dir import FINISHED, NOT_STARTED, RESTART, ResultsDir
 from sb3_fer.benchmark.runner import plan_runs
-from sb3_fer.benchmark.status import FINISHED, NOT_STARTED, RESTART, grid_status
 from sb3_fer.cli.main import main
 
 HEADER = "env,algo,buffer,seed,step,return,wall\n"
@@ -24,7 +24,7 @@ def test_finished_to_restart_and_not_started(tmp_path):
         + "Pendulum-v1,sac,uniform,1,x,-1.0,1.0\n"  # a malformed step: not a row of that run
         + "Pendulum-v1,sac,fer,1,0,-1200.0,0.5"  # being appended: no newline yet
     )
-    got = {status.run_id: status for status in grid_status(specs(), tmp_path)}
+    got = {status.run_id: status for status in ResultsDir(tmp_path).status(specs())}
     assert [status.state for status in got.values()] == [FINISHED, RESTART, NOT_STARTED, NOT_STARTED]
     assert (got[finished].last_evaluation, got[finished].last_step) == (-150.25, 1000)
     assert got["Pendulum-v1__sac__fer__seed0"].last_step == 500
@@ -32,7 +32,7 @@ def test_finished_to_restart_and_not_started(tmp_path):
 
 
 def test_a_directory_that_does_not_exist_is_all_not_started(tmp_path, capsys):
-    assert {status.state for status in grid_status(specs(), tmp_path / "missing")} == {NOT_STARTED}
+    assert {status.state for status in ResultsDir(tmp_path / "missing").status(specs())} == {NOT_STARTED}
     argv = ["bench", "--env", "Pendulum-v1", "--buffers", "uniform", "fer", "--seeds", "2", "-n", "1000"]
     assert main([*argv, "--eval-freq", "500", "-o", str(tmp_path / "missing"), "--status"]) == 0
     out = capsys.readouterr().out.splitlines()
@@ -46,7 +46,7 @@ def test_finished_runs_show_their_last_evaluation_by_that_name_in_old_and_new_su
     # Summaries written before the field had its name call the last evaluation final_return.
     (tmp_path / "runs" / f"{old}.json").write_text(json.dumps({"run_id": old, "final_return": -150.25}))
     (tmp_path / "runs" / f"{new}.json").write_text(json.dumps({"run_id": new, "last_evaluation_return": -99.5}))
-    got = {status.run_id: status.last_evaluation for status in grid_status(specs(), tmp_path)}
+    got = {status.run_id: status.last_evaluation for status in ResultsDir(tmp_path).status(specs())}
     assert (got[old], got[new]) == (-150.25, -99.5)
     argv = ["bench", "--env", "Pendulum-v1", "--buffers", "uniform", "fer", "--seeds", "1", "-n", "1000"]
     assert main([*argv, "--eval-freq", "500", "-o", str(tmp_path), "--status"]) == 0

@@ -394,6 +394,7 @@ def test_sigterm_to_a_parallel_bench_reaches_every_run_and_starts_no_queued_one(
 def test_a_finished_run_is_not_run_again(tmp_path):
     """A Ray task retried after its worker died past the summary returns that summary, untouched."""
     from sb3_fer.benchmark.execute import execute_run
+    from sb3_fer.benchmark.results_dir import ResultsDir
     from sb3_fer.benchmark.runner import plan_runs
 
     out = tmp_path / "out"
@@ -401,5 +402,5 @@ def test_a_finished_run_is_not_run_again(tmp_path):
     (spec,) = plan_runs("sac", ["Pendulum-v1"], ["fer"], 1, 1000, 500)
     finished = {"run_id": spec.run_id, "final_return": -123.0}
     (out / "runs" / f"{spec.run_id}.json").write_text(json.dumps(finished))
-    assert execute_run(spec, str(out)) == finished
+    assert execute_run(spec, ResultsDir(out)) == finished
     assert not (out / "results.csv").exists()

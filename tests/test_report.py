@@ -14,6 +14,7 @@ import pytest
 from sb3_fer.benchmark import ReportConfig, build_report, load_results, plot_env_curves, schema, write_report
 from sb3_fer.benchmark import efficiency as eff
 from sb3_fer.benchmark import statistics as st
+from sb3_fer.benchmark.results_dir import ResultsDir
 from sb3_fer.cli.main import main
 
 COLUMNS = list(schema.RESULT_COLUMNS)
@@ -469,7 +470,7 @@ def test_finished_only_leaves_out_runs_in_progress(tmp_path):
         for env in ENVS:
             for buffer in ("uniform", "fer"):
                 if (env, buffer, seed) != ("EnvA-v0", "fer", 3):  # this one is still running
-                    schema.summary_path(directory, schema.run_id(env, "sac", buffer, seed)).write_text("{}")
+                    ResultsDir(directory).summary_path(schema.run_id(env, "sac", buffer, seed)).write_text("{}")
     results, notes = load_results([directory], finished_only=True)
     left = results[(results["env"] == "EnvA-v0") & (results["buffer"] == "fer")]
     assert sorted(left["seed"].unique()) == [0, 1, 2, 4] and len(results) == len(synthetic()) - len(STEPS)
@@ -491,7 +492,7 @@ def test_report_says_plainly_when_a_run_has_no_evaluation_after_learning_started
             summary["learning_starts"] = 5000
         else:  # written before the field: its resolved hyperparameters tell it
             summary["settings"] = {"hyperparameters": {"learning_starts": 100}}
-        schema.summary_path(directory, schema.row_run_id(summary)).write_text(json.dumps(summary))
+        ResultsDir(directory).summary_path(schema.row_run_id(summary)).write_text(json.dumps(summary))
     out = tmp_path / "report"
     assert main(["report", str(directory), "-o", str(out), "--n-resamples", "200"]) == 0
     warnings = [line for line in capsys.readouterr().err.splitlines() if line.startswith("sb3-fer report: warning:")]

@@ -159,9 +159,9 @@ def test_bench_records_diagnostics_per_evaluation_and_report_draws_them(tmp_path
 
     # Resuming drops the diagnostics of an interrupted run together with its results.
     (out / "runs" / "Pendulum-v1__sac__fer-eq17__seed0.json").unlink()
-    from sb3_fer.benchmark.files import prune_unfinished_rows
+    from sb3_fer.benchmark.results_dir import ResultsDir
 
-    prune_unfinished_rows(out)
+    ResultsDir(out).prune_unfinished()
     assert set(load_diagnostics([out])["buffer"]) == {"uniform"}
     assert main([*argv, "--eval-freq", "150", "--eval-episodes", "1", "-conf", str(conf), "-o", str(out)]) == 0
     assert len(load_diagnostics([out])) == len(rows)

@@ -1,10 +1,11 @@
 """Benchmark harness: ``runner`` (``sb3-fer bench``) writes ``results.csv``; ``sb3-fer report`` reads it.
 
 ``schema`` defines the files of a results directory for both sides (columns, run ids, summaries) and loads
-the CSV files. The report side: ``results`` reads what the runs were made with, ``statistics`` (intervals,
-IQM, P(improvement)) and ``efficiency`` (AUC, steps to threshold, speed-up) hold the metrics, ``report``
-computes the tables, ``plots`` draws the learning curves, ``markdown`` renders ``summary.md`` and ``writer``
-writes everything.
+the CSV files; ``results_dir`` is the directory itself (paths, lock, rows, summaries, checkpoints, status).
+The report side: ``results`` reads what the runs were made with, ``statistics`` (intervals, IQM,
+P(improvement)) and ``efficiency`` (AUC, steps to threshold, speed-up) hold the metrics, ``report``
+computes the tables, ``plots`` draws the learning curves, ``markdown`` renders ``summary.md`` and
+``writer`` writes everything.
 
 The report names below are imported on first use, so ``import sb3_fer.benchmark.runner`` does not pull in
 pandas, scipy or matplotlib.

@@ -19,18 +19,18 @@ import shutil
 import time
 import warnings
 from dataclasses import asdict
-from pathlib import Path
 from typing import TYPE_CHECKING, Any, cast
 
 from sb3_fer.benchmark.provenance import package_versions
-from sb3_fer.benchmark.schema import DIAGNOSTICS_CSV, RESULTS_CSV, checkpoint_dir, read_summary
+from sb3_fer.benchmark.results_dir import ResultsDir
+from sb3_fer.benchmark.schema import DIAGNOSTICS_CSV, RESULTS_CSV
 from sb3_fer.benchmark.spec import ResolvedRun, RunSpec
-from sb3_fer.checkpoint import ResumableCheckpoint, TrainingInterrupted, UnsupportedEnvError
+from sb3_fer.checkpoint import TrainingInterrupted
+from sb3_fer.checkpoint.callback import Stateful
 from sb3_fer.checkpoint.signals import on_stop_signals
 
 if TYPE_CHECKING:
     from stable_baselines3.common.base_class import BaseAlgorithm
-    from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 
     from sb3_fer.diagnostics.critic_probe import CriticProbe
     from sb3_fer.zoo.hyperparams import RunConfig
@@ -86,20 +86,16 @@ class RunRows:
     def __init__(self) -> None:
         self.rows: dict[str, list[dict[str, object]]] = {RESULTS_CSV: [], DIAGNOSTICS_CSV: []}
 
-    def append(self, out: Path, rows: list[dict[str, object]], name: str) -> None:
-        from sb3_fer.benchmark.files import append_rows
-
-        append_rows(out, rows, name)
+    def append(self, results: ResultsDir, rows: list[dict[str, object]], name: str) -> None:
+        results.append(rows, name)
         self.rows[name].extend(rows)
 
-    def write_back(self, out: Path, run_id: str) -> None:
-        """Make the run's rows in ``out`` exactly these: drop whatever it has there, append these."""
-        from sb3_fer.benchmark.files import append_rows, prune_run_rows
-
-        prune_run_rows(out, run_id, -1)
+    def write_back(self, results: ResultsDir, run_id: str) -> None:
+        """Make the run's rows in ``results`` exactly these: drop whatever it has there, append these."""
+        results.prune_run(run_id, -1)
         for name, rows in self.rows.items():
             if rows:
-                append_rows(out, rows, name)
+                results.append(rows, name)
 
     def state_dict(self) -> dict[str, list[dict[str, object]]]:
         return {name: list(rows) for name, rows in self.rows.items()}
@@ -119,10 +115,9 @@ def params_digest(model: BaseAlgorithm) -> str:
 
 def execute_run(
     run: RunSpec | ResolvedRun,
-    out_dir: str,
+    results: ResultsDir,
     checkpoint_freq: int = DEFAULT_CHECKPOINT_FREQ,
     device: str = "cpu",
-    checkpoint_root: str | None = None,
 ) -> dict[str, object]:
     """Train one run on ``device``, appending an evaluation row at step 0, every ``eval_freq`` steps
     and at the last step (whatever ``eval_freq`` is): the last evaluation is always the trained policy's.
@@ -130,29 +125,29 @@ def execute_run(
     ``run`` is resolved here when it is a ``RunSpec`` (a spawned process or a Ray task, which receive the
     spec); a ``ResolvedRun`` is trained as resolved (the process that planned the grid, ``--jobs 1``).
 
-    ``checkpoint_freq <= 0`` turns checkpoints off; with ``checkpoint_root`` they are kept in
-    ``checkpoint_root/<name of out_dir>/<run>/``, outside ``out_dir``; envs whose state cannot be restored
+    ``checkpoint_freq <= 0`` turns checkpoints off; they are kept in ``results.checkpoint_dir(run)``
+    (outside the directory with a checkpoint root); envs whose state cannot be restored
     (``sb3_fer.checkpoint.UnsupportedEnvError``) run without them, with a warning. A run already
     finished (a retried Ray task whose worker died after the summary) returns its summary. SIGTERM or
     SIGINT, at any moment of the run, checkpoint at the next step boundary and raise
     ``TrainingInterrupted``; one after the last boundary lets the run finish, then raises it.
     """
-    out = Path(out_dir)
     spec = run.spec if isinstance(run, ResolvedRun) else run
-    done = read_summary(out, spec.run_id)
+    done = results.summary(spec.run_id)
     if done is not None:
         return done
     resolved = run if isinstance(run, ResolvedRun) else spec.resolve()
-    training = _Run(resolved, out, checkpoint_freq, device, checkpoint_dir(out, spec.run_id, checkpoint_root))
+    job = _Run(resolved, results, checkpoint_freq, device)
 
     def stop(signum: int) -> None:
         # With a checkpoint, stop at its next step boundary; without one there is nothing to save.
-        if training.checkpoint is None:
+        checkpoint = job.training.checkpoint
+        if checkpoint is None:
             raise TrainingInterrupted(signum, None)
-        training.checkpoint.request_stop(signum)
+        checkpoint.request_stop(signum)
 
     with on_stop_signals(stop) as received:
-        summary = training.train()
+        summary = job.train()
     if received:
         raise TrainingInterrupted(received[0], None)
     return summary
@@ -161,43 +156,30 @@ def execute_run(
 class _Run:
     """One run's model, envs, checkpoint and rows (``execute_run``'s body, in named steps)."""
 
-    def __init__(self, run: ResolvedRun, out: Path, checkpoint_freq: int, device: str, checkpoints: Path) -> None:
+    def __init__(self, run: ResolvedRun, results: ResultsDir, checkpoint_freq: int, device: str) -> None:
         import torch as th
 
         from sb3_fer.benchmark.training_diagnostics import ScalarAverager
-        from sb3_fer.checkpoint import check_supported
-        from sb3_fer.zoo.builder import build_model, make_env_pair
+        from sb3_fer.zoo.training import Training
 
         th.set_num_threads(1)
         spec, config = run.spec, run.config
-        self.spec, self.settings, self.out, self.checkpoints = spec, run.settings, out, checkpoints
-        self.eval_freq = max(spec.eval_freq // config.n_envs, 1)
-        self.env, eval_env = make_env_pair(spec.env, config, spec.seed)
-        assert eval_env is not None  # make_env_pair(with_eval=True) returns one
-        self.eval_env = eval_env
-        self.model = cast("OffPolicyAlgorithm", build_model(spec.algo, self.env, config, seed=spec.seed, device=device))
+        self.spec, self.settings, self.results = spec, run.settings, results
+        self.checkpoints = results.checkpoint_dir(spec.run_id)
+        self.training = Training(spec.algo, spec.env, config, spec.seed, device=device)
+        self.model = self.training.model
         self.clock, self.averager, self.rows = RunClock(), ScalarAverager(), RunRows()
         self.probe = self._critic_probe(config) if spec.critic_probe else None
-        self.checkpoint: ResumableCheckpoint | None = None
-        if checkpoint_freq > 0:
-            try:
-                check_supported(self.env)
-                check_supported(self.eval_env)
-            except UnsupportedEnvError as error:
-                warnings.warn(f"{spec.run_id}: {error}; this run is not checkpointed", UserWarning, stacklevel=3)
-            else:
-                self.checkpoint = ResumableCheckpoint(
-                    checkpoints,
-                    checkpoint_freq,
-                    state={
-                        "clock": self.clock,
-                        "diagnostics": self.averager,
-                        "rows": self.rows,
-                        **({} if self.probe is None else {"probe": self.probe}),
-                    },
-                    settings=self.settings,
-                    handle_signals=False,  # execute_run's on_stop_signals covers the whole run
-                )
+        state: dict[str, Stateful] = {"clock": self.clock, "diagnostics": self.averager, "rows": self.rows}
+        unsupported = self.training.add_checkpoint(
+            self.checkpoints,
+            checkpoint_freq,
+            self.settings,
+            state={**state, **({} if self.probe is None else {"probe": self.probe})},
+            handle_signals=False,  # execute_run's on_stop_signals covers the whole run
+        )
+        if unsupported is not None:
+            warnings.warn(f"{spec.run_id}: {unsupported}; this run is not checkpointed", UserWarning, stacklevel=3)
 
     def _critic_probe(self, config: RunConfig) -> CriticProbe:
         from sb3_fer.diagnostics.critic_probe import CriticProbe
@@ -218,37 +200,36 @@ class _Run:
         self.clock.last_evaluation = (step, mean_return)
         wall = self.clock.elapsed()
         labels = {**self.spec.labels(), "step": step}
-        self.rows.append(self.out, [{**labels, "return": f"{mean_return:.4f}", "wall": f"{wall:.2f}"}], RESULTS_CSV)
+        self.rows.append(self.results, [{**labels, "return": f"{mean_return:.4f}", "wall": f"{wall:.2f}"}], RESULTS_CSV)
         means = [*self.averager.pop_means().items(), *(self.probe.probe().items() if self.probe else ())]
         diagnostics: list[dict[str, object]] = [
             {**labels, "name": key, "value": f"{value:.6g}"} for key, value in means
         ]
         if diagnostics:
-            self.rows.append(self.out, diagnostics, DIAGNOSTICS_CSV)
+            self.rows.append(self.results, diagnostics, DIAGNOSTICS_CSV)
         print(f"[{self.spec.run_id}] step {step:>8d}  return {mean_return:9.2f}  wall {wall:8.1f}s", flush=True)
 
     def evaluate_now(self) -> None:
         from stable_baselines3.common.evaluation import evaluate_policy
         from stable_baselines3.common.vec_env import sync_envs_normalization
 
-        sync_envs_normalization(self.env, self.eval_env)  # as EvalCallback does (VecNormalize statistics)
+        env, eval_env = self.training.env, self.training.eval_env
+        assert eval_env is not None  # Training builds one unless with_eval=False
+        sync_envs_normalization(env, eval_env)  # as EvalCallback does (VecNormalize statistics)
         # Without return_episode_rewards: the mean and the std of the returns.
         mean, _ = cast(
             "tuple[float, float]",
-            evaluate_policy(self.model, self.eval_env, n_eval_episodes=self.spec.eval_episodes, deterministic=True),
+            evaluate_policy(self.model, eval_env, n_eval_episodes=self.spec.eval_episodes, deterministic=True),
         )
         self.record(self.model.num_timesteps, float(mean))
 
     def train(self) -> dict[str, object]:
-        from stable_baselines3.common.callbacks import BaseCallback, CallbackList, EvalCallback
-
-        from sb3_fer.benchmark.files import write_summary
+        from stable_baselines3.common.callbacks import BaseCallback, EvalCallback
 
         spec, model, run = self.spec, self.model, self
-        resumed = self.checkpoint is not None and self.checkpoint.restore(model)
         # The checkpoint's rows (none when starting at 0) replace whatever DIR holds of the run: rows a
         # cut attempt wrote after the checkpoint, or nothing at all in a fresh clone of DIR.
-        self.rows.write_back(self.out, spec.run_id)
+        self.rows.write_back(self.results, spec.run_id)
 
         class RecordEvaluation(BaseCallback):
             def _on_step(self) -> bool:
@@ -256,7 +237,7 @@ class _Run:
                 run.record(self.num_timesteps, float(self.parent.last_mean_reward))
                 return True
 
-        if resumed:
+        if self.training.resumed:
             self.clock.resumed_at.append(model.num_timesteps)
             print(
                 f"[{spec.run_id}] resuming at step {model.num_timesteps} from {self.checkpoints}",
@@ -264,20 +245,17 @@ class _Run:
             )
         else:
             self.evaluate_now()
+        assert self.training.eval_env is not None  # Training builds one unless with_eval=False
         evaluation = EvalCallback(
-            self.eval_env,
+            self.training.eval_env,
             n_eval_episodes=spec.eval_episodes,
-            eval_freq=self.eval_freq,
+            eval_freq=self.training.evaluation_calls(spec.eval_freq),
             deterministic=True,
             callback_after_eval=RecordEvaluation(),
             verbose=0,
         )
-        callbacks: list[BaseCallback] = [self.averager, evaluation]
-        callbacks += [self.checkpoint] if self.checkpoint is not None else []
         self.clock.start_learning()
-        model.learn(
-            spec.n_timesteps - model.num_timesteps, callback=CallbackList(callbacks), reset_num_timesteps=not resumed
-        )
+        self.training.learn(spec.n_timesteps, [self.averager, evaluation])
         if self.clock.last_evaluation is None or self.clock.last_evaluation[0] != model.num_timesteps:
             self.evaluate_now()
         assert self.clock.last_evaluation is not None
@@ -293,6 +271,6 @@ class _Run:
             "settings": self.settings,
             "versions": package_versions(),
         }
-        write_summary(self.out, spec.run_id, summary)
+        self.results.write_summary(spec.run_id, summary)
         shutil.rmtree(self.checkpoints, ignore_errors=True)
         return summary

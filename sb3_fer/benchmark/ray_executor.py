@@ -7,7 +7,7 @@ after dropping the rows its cut attempt wrote past it: the grid ends with the re
 had uninterrupted.
 
 Requirements: Ray (``pip install 'sb3-fer[ray]'``); sb3-fer, at the same version, importable on every
-node; and the output directory on a file system all nodes share (``sb3_fer.benchmark.files``).
+node; and the output directory on a file system all nodes share (``sb3_fer.benchmark.results_dir``).
 """
 
 from __future__ import annotations
@@ -15,13 +15,13 @@ from __future__ import annotations
 import os
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from sb3_fer.benchmark.execute import execute_run
 from sb3_fer.checkpoint import TrainingInterrupted
 
 if TYPE_CHECKING:
+    from sb3_fer.benchmark.results_dir import ResultsDir
     from sb3_fer.benchmark.spec import RunSpec
 
 TASK_NAME = "sb3_fer_bench"  # Ray titles a worker running a task "ray::<name>" (ps, the dashboard)
@@ -56,11 +56,10 @@ class RayOptions:
 
 def run_on_ray(
     todo: Sequence[RunSpec],
-    out_dir: Path,
+    results: ResultsDir,
     checkpoint_freq: int,
     options: RayOptions,
     on_done: Callable[[dict[str, object]], None],
-    checkpoint_root: str | None = None,
 ) -> list[dict[str, object]]:
     """Run ``todo`` as Ray tasks; ``on_done(summary)`` as each finishes. Returns the summaries.
 
@@ -91,7 +90,7 @@ def run_on_ray(
             # A worker stopped by a signal (drain, preemption) checkpointed: run it again. Any other
             # exception is a bug or a bad setting, not a lost worker.
             retry_exceptions=[TrainingInterrupted],
-        ).remote(spec, str(out_dir), checkpoint_freq, device, checkpoint_root): spec
+        ).remote(spec, results, checkpoint_freq, device): spec
         for spec in todo
     }
     summaries, failures = [], []

@@ -13,7 +13,8 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from sb3_fer.benchmark.provenance import recorded_settings, records_settings
-from sb3_fer.benchmark.schema import RUN_KEY, ResultsError, RunLabels, summaries, summary_learning_starts
+from sb3_fer.benchmark.results_dir import ResultsDir
+from sb3_fer.benchmark.schema import RUN_KEY, ResultsError, RunLabels, summary_learning_starts
 from sb3_fer.settings import differences as setting_differences
 
 if TYPE_CHECKING:
@@ -51,7 +52,7 @@ def method_settings(
     first_run: dict[tuple[str, str, str], tuple[str, dict[str, object], bool]] = {}
     conflicts: dict[tuple[str, str, str], list[str]] = {}
     for directory in map(Path, directories):
-        for path, summary in summaries(directory):
+        for path, summary in ResultsDir(directory).summaries():
             method = (str(summary.get("env")), str(summary.get("algo")), str(summary.get("buffer")))
             if buffers is not None and method[2] not in buffers:
                 continue
@@ -92,7 +93,7 @@ def version_notes(directories: Sequence[str | Path], buffers: Sequence[str] | No
     """
     recorded: dict[str, list[dict[str, object] | None]] = {}
     for directory in directories:
-        for _, summary in summaries(directory):
+        for _, summary in ResultsDir(directory).summaries():
             if buffers is not None and summary.get("buffer") not in buffers:
                 continue
             versions = summary.get("versions")
@@ -148,7 +149,7 @@ def run_learning_starts(directories: Sequence[str | Path], runs: Iterable[tuple]
     """
     recorded: dict[RunLabels, int] = {}
     for directory in map(Path, directories):
-        for _, summary in summaries(directory):
+        for _, summary in ResultsDir(directory).summaries():
             value, seed = summary_learning_starts(summary), summary.get("seed")
             if value is not None and isinstance(seed, int):
                 env, algo, buffer = (str(summary.get(key)) for key in RUN_KEY[:3])

@@ -19,22 +19,14 @@ import contextlib
 import os
 from collections.abc import Iterable, Sequence
 from multiprocessing import get_context
-from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
     from sb3_fer.benchmark.ray_executor import RayOptions
 
 from sb3_fer.benchmark.execute import DEFAULT_CHECKPOINT_FREQ, execute_run
-from sb3_fer.benchmark.files import prune_unfinished_rows
-from sb3_fer.benchmark.provenance import check_finished_settings
-from sb3_fer.benchmark.schema import (
-    RUNS_DIR,
-    checkpoints_root,
-    finished_run_ids,
-    read_summary,
-    summary_last_evaluation,
-)
+from sb3_fer.benchmark.results_dir import ResultsDir
+from sb3_fer.benchmark.schema import summary_last_evaluation
 from sb3_fer.benchmark.spec import RunSpec
 from sb3_fer.checkpoint.callback import TrainingInterrupted
 from sb3_fer.checkpoint.signals import on_stop_signals
@@ -70,60 +62,57 @@ def plan_runs(
 
 def run_benchmark(
     specs: Iterable[RunSpec],
-    out_dir: Path,
+    results: ResultsDir,
     jobs: int = 1,
     discard_mismatched: bool = False,
     checkpoint_freq: int = DEFAULT_CHECKPOINT_FREQ,
     ray: RayOptions | None = None,
-    checkpoint_root: str | None = None,
 ) -> list[dict[str, object]]:
-    """Run every spec not finished yet in ``out_dir``: ``jobs`` at a time (one process per run), or as
+    """Run every spec not finished yet in ``results``: ``jobs`` at a time (one process per run), or as
     Ray tasks with ``ray`` (``sb3_fer.benchmark.ray_executor``). Prints a line as each evaluation and
     each run finishes, whatever ``jobs`` is.
 
     Every spec is resolved first (``RunSpec.resolve``), so that a bad entry stops the benchmark before any
-    run trains or ``out_dir`` is made (``ValueError``). Finished runs made with other settings stop the
+    run trains or the directory is made (``ValueError``). Finished runs made with other settings stop the
     benchmark (``SettingsMismatch``), or are discarded and redone with ``discard_mismatched``. Locally,
     SIGTERM/SIGINT reach every run, which checkpoints and stops (``TrainingInterrupted`` is raised here
-    after all of them have). Checkpoints go to ``checkpoint_root/<name of out_dir>/<run>/`` with
-    ``checkpoint_root`` (``sb3_fer.benchmark.schema.checkpoints_root``), else into ``out_dir``.
+    after all of them have). Checkpoints go where ``results`` keeps them (``ResultsDir.checkpoints``).
     """
     runs = [spec.resolve() for spec in specs]
-    out_dir.mkdir(parents=True, exist_ok=True)
-    (out_dir / RUNS_DIR).mkdir(exist_ok=True)
-    discarded = check_finished_settings(runs, out_dir, discard_mismatched, checkpoint_root)
+    results.create()
+    discarded = results.check_settings(runs, discard_mismatched)
     if discarded:
         print(f"discarded {len(discarded)} finished runs made with other settings", flush=True)
-    dropped = prune_unfinished_rows(out_dir, checkpoint_root)
+    dropped = results.prune_unfinished()
     if dropped:
         print(f"resuming: dropped {dropped} rows of interrupted runs", flush=True)
-    finished = finished_run_ids(out_dir)
+    finished = results.finished()
     todo = [run for run in runs if run.spec.run_id not in finished]
-    print(f"{len(todo)} runs to do, {len(finished)} already finished in {out_dir}", flush=True)
+    print(f"{len(todo)} runs to do, {len(finished)} already finished in {results.path}", flush=True)
     if ray is not None:
         from sb3_fer.benchmark.ray_executor import run_on_ray
 
         # Tasks and child processes get the spec, which pickles whatever the entry holds, and resolve it there.
-        return run_on_ray([run.spec for run in todo], out_dir, checkpoint_freq, ray, _print_done, checkpoint_root)
+        return run_on_ray([run.spec for run in todo], results, checkpoint_freq, ray, _print_done)
     if jobs > 1:
-        return _run_in_processes([run.spec for run in todo], out_dir, jobs, checkpoint_freq, checkpoint_root)
+        return _run_in_processes([run.spec for run in todo], results, jobs, checkpoint_freq)
     summaries = []
     for run in todo:
-        summaries.append(execute_run(run, str(out_dir), checkpoint_freq, checkpoint_root=checkpoint_root))
+        summaries.append(execute_run(run, results, checkpoint_freq))
         _print_done(summaries[-1])
     return summaries
 
 
-def _child(spec: RunSpec, out_dir: str, checkpoint_freq: int, checkpoint_root: str | None) -> None:
+def _child(spec: RunSpec, results: ResultsDir, checkpoint_freq: int) -> None:
     """A child process's whole life: one run; its summary is the run's JSON, its exit code the outcome."""
     try:
-        execute_run(spec, out_dir, checkpoint_freq, checkpoint_root=checkpoint_root)
+        execute_run(spec, results, checkpoint_freq)
     except TrainingInterrupted as stop:
         raise SystemExit(128 + stop.signum) from None
 
 
 def _run_in_processes(
-    todo: list[RunSpec], out_dir: Path, jobs: int, checkpoint_freq: int, checkpoint_root: str | None
+    todo: list[RunSpec], results: ResultsDir, jobs: int, checkpoint_freq: int
 ) -> list[dict[str, object]]:
     """``jobs`` runs at a time, each in a fresh spawned process (no state, RNGs or torch threads, leaks
     between runs). SIGTERM/SIGINT are passed on to the running children (each checkpoints and stops)
@@ -145,9 +134,7 @@ def _run_in_processes(
         while pending or running:
             while pending and len(running) < jobs and not received:
                 spec = pending.pop(0)
-                process = context.Process(
-                    target=_child, args=(spec, str(out_dir), checkpoint_freq, checkpoint_root), name=spec.run_id
-                )
+                process = context.Process(target=_child, args=(spec, results, checkpoint_freq), name=spec.run_id)
                 process.start()
                 running[process.sentinel] = process
             if not running:
@@ -155,14 +142,14 @@ def _run_in_processes(
             for sentinel in wait_for(list(running)):
                 process = running.pop(sentinel)
                 process.join()
-                summary = read_summary(out_dir, process.name)
+                summary = results.summary(process.name)
                 if process.exitcode == 0 and summary is not None:
                     summaries.append(summary)
                     _print_done(summary)
                 elif not received:  # a run that failed on its own: the others go on, then we say so
                     failures.append(f"{process.name} (exit code {process.exitcode})")
     if received:
-        raise TrainingInterrupted(received[0], checkpoints_root(out_dir, checkpoint_root))
+        raise TrainingInterrupted(received[0], results.checkpoints)
     if failures:
         raise RuntimeError(f"{len(failures)} run(s) failed: {', '.join(failures)}; see their output above")
     return summaries

@@ -1,28 +1,22 @@
-"""The files of a benchmark directory, defined once for the side that writes them and the side that reads them.
+"""What the files of a benchmark directory hold, defined once for the side that writes and the side that reads them.
 
-Layout of a directory ``DIR`` that ``sb3-fer bench`` writes::
+The directory itself, its paths, locks and runs, is :class:`sb3_fer.benchmark.results_dir.ResultsDir`. Its files:
 
-    DIR/results.csv      RESULT_COLUMNS: one row per evaluation (the mean return of its episodes, wall seconds)
-    DIR/diagnostics.csv  DIAGNOSTIC_COLUMNS: one row per evaluation and logger scalar, the scalar's mean
-                         over the steps since the previous evaluation
-    DIR/runs/<run>.json  SUMMARY_FIELDS, written when the run finishes (a run is finished exactly when it exists)
-    DIR/checkpoints/<run>/  checkpoints of an unfinished run (sb3_fer.checkpoint); removed when it finishes
-
-With ``--checkpoint-dir ROOT`` the checkpoints live in ``ROOT/<name of DIR>/<run>/`` instead, outside the
-results directory (a scratch disk, ``~/.cache``), so that a fresh clone of ``DIR`` resumes from them: a
-checkpoint holds the run's rows of both CSV files up to its step (:mod:`~sb3_fer.benchmark.execute`).
+    results.csv      RESULT_COLUMNS: one row per evaluation (the mean return of its episodes, wall seconds)
+    diagnostics.csv  DIAGNOSTIC_COLUMNS: one row per evaluation and logger scalar, the scalar's mean
+                     over the steps since the previous evaluation
+    runs/<run>.json  SUMMARY_FIELDS, written when the run finishes
 
 ``<run>`` is the run id, ``<env>__<algo>__<buffer>__seed<k>``: :func:`run_id` makes it and :func:`parse_run_id`
-reads it back; nothing else spells it. The writer (:mod:`~sb3_fer.benchmark.files`,
-:mod:`~sb3_fer.benchmark.execute`) and the readers (:mod:`~sb3_fer.benchmark.results`, the report) import the
-columns from here, and the readers load the CSV files with :func:`load_results` and :func:`load_diagnostics`.
-pandas is imported by those two only, so that the writer's side stays free of it.
+reads it back; nothing else spells it. The writers (``ResultsDir``, :mod:`~sb3_fer.benchmark.execute`) and the
+readers (:mod:`~sb3_fer.benchmark.results`, the report) import the columns from here, and the readers load the
+CSV files with :func:`load_results` and :func:`load_diagnostics`. pandas is imported by those two only, so
+that the writer's side stays free of it.
 """
 
 from __future__ import annotations
 
-import json
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, NamedTuple
 
@@ -31,9 +25,6 @@ if TYPE_CHECKING:
 
 RESULTS_CSV = "results.csv"
 DIAGNOSTICS_CSV = "diagnostics.csv"
-RUNS_DIR = "runs"
-CHECKPOINTS_DIR = "checkpoints"
-
 RUN_KEY = ("env", "algo", "buffer", "seed")
 ROW_KEY = (*RUN_KEY, "step")
 RESULT_COLUMNS = (*ROW_KEY, "return", "wall")
@@ -107,41 +98,6 @@ def parse_run_id(text: str) -> RunLabels:
 def row_run_id(row: Mapping[str, object]) -> str:
     """The id of the run a CSV row (or a summary) belongs to."""
     return run_id(*(str(row[key]) for key in RUN_KEY))
-
-
-def summary_path(out_dir: str | Path, run: str) -> Path:
-    """Where the run ``run`` (an id) of ``out_dir`` has its summary once finished."""
-    return Path(out_dir) / RUNS_DIR / f"{run}.json"
-
-
-def checkpoints_root(out_dir: str | Path, checkpoint_root: str | Path | None = None) -> Path:
-    """The folder holding the checkpoint folders of ``out_dir``'s runs: ``DIR/checkpoints``, or
-    ``ROOT/<name of DIR>`` under a ``--checkpoint-dir ROOT``."""
-    if checkpoint_root is None:
-        return Path(out_dir) / CHECKPOINTS_DIR
-    return Path(checkpoint_root) / Path(out_dir).resolve().name
-
-
-def checkpoint_dir(out_dir: str | Path, run: str, checkpoint_root: str | Path | None = None) -> Path:
-    """Where the run ``run`` of ``out_dir`` keeps its checkpoints while unfinished (see :func:`checkpoints_root`)."""
-    return checkpoints_root(out_dir, checkpoint_root) / run
-
-
-def finished_run_ids(out_dir: str | Path) -> set[str]:
-    """Ids of the runs of ``out_dir`` whose summary exists."""
-    return {path.stem for path in (Path(out_dir) / RUNS_DIR).glob("*.json")}
-
-
-def read_summary(out_dir: str | Path, run: str) -> dict[str, object] | None:
-    """The summary of a finished run, or None."""
-    path = summary_path(out_dir, run)
-    return json.loads(path.read_text()) if path.is_file() else None
-
-
-def summaries(out_dir: str | Path) -> Iterator[tuple[Path, dict[str, object]]]:
-    """Every summary of ``out_dir``, with its path, in path order."""
-    for path in sorted((Path(out_dir) / RUNS_DIR).glob("*.json")):
-        yield path, json.loads(path.read_text())
 
 
 def summary_last_evaluation(summary: Mapping[str, object]) -> float | None:
@@ -266,6 +222,8 @@ def load_results(directories: Sequence[str | Path], finished_only: bool = False)
     """
     import pandas as pd
 
+    from sb3_fer.benchmark.results_dir import ResultsDir  # which imports the columns from here
+
     check_result_dirs(directories)
     frames, notes = [], []
     for order, directory in enumerate(map(Path, directories)):
@@ -273,7 +231,7 @@ def load_results(directories: Sequence[str | Path], finished_only: bool = False)
         frame, file_notes = read_results_csv(path)
         if finished_only:
             finished = set()
-            for stem in finished_run_ids(directory):
+            for stem in ResultsDir(directory).finished():
                 try:
                     finished.add(tuple(parse_run_id(stem)))
                 except ValueError:  # another file in runs/: not a run's summary

@@ -7,7 +7,6 @@ process that plans the grid, which checks every run before any trains, and once 
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -58,7 +57,7 @@ class RunSpec:
 
         config = self.config()
         settings: dict[str, object] = {
-            "hyperparameters": json.loads(json.dumps(config.to_dict(), default=repr)),
+            "hyperparameters": config.snapshot(),
             "n_timesteps": self.n_timesteps,
             "eval_freq": self.eval_freq,
             "eval_episodes": self.eval_episodes,

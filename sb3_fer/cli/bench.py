@@ -23,8 +23,8 @@ from sb3_fer.cli.common import (
 from sb3_fer.cli.errors import UserError
 
 if TYPE_CHECKING:
+    from sb3_fer.benchmark.results_dir import ResultsDir, RunStatus
     from sb3_fer.benchmark.spec import RunSpec
-    from sb3_fer.benchmark.status import RunStatus
 
 
 def _shard(text: str) -> tuple[int, int]:
@@ -120,7 +120,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 
 def _status_detail(status: RunStatus) -> str:
-    from sb3_fer.benchmark.status import FINISHED, RESUMABLE
+    from sb3_fer.benchmark.results_dir import FINISHED, RESUMABLE
 
     if status.state == FINISHED:
         return "" if status.last_evaluation is None else f"last evaluation {status.last_evaluation:.1f}"
@@ -134,19 +134,18 @@ def _status_detail(status: RunStatus) -> str:
     return "" if status.last_step is None else f"evaluated to {status.last_step}; a rerun starts it at step 0"
 
 
-def print_status(specs: Sequence[RunSpec], out_dir: Path, checkpoint_freq: int, checkpoint_root: Path | None) -> None:
-    """One line per run of the grid, then the counts (``sb3_fer.benchmark.status``)."""
-    from sb3_fer.benchmark.schema import checkpoints_root
-    from sb3_fer.benchmark.status import RESUMABLE, grid_status
+def print_status(specs: Sequence[RunSpec], results: ResultsDir, checkpoint_freq: int) -> None:
+    """One line per run of the grid, then the counts (``ResultsDir.status``)."""
+    from sb3_fer.benchmark.results_dir import RESUMABLE
 
-    statuses = grid_status(specs, out_dir, checkpoint_freq, checkpoint_root)
+    statuses = results.status(specs, checkpoint_freq)
     width = max((len(status.run_id) for status in statuses), default=0)
     for status in statuses:
         print(f"{status.run_id:<{width}}  {status.state:<11}  {_status_detail(status)}".rstrip())
     counts = {state: sum(s.state == state for s in statuses) for state in dict.fromkeys(s.state for s in statuses)}
-    print(f"{out_dir}: {len(statuses)} runs; " + ", ".join(f"{n} {state}" for state, n in counts.items()))
+    print(f"{results.path}: {len(statuses)} runs; " + ", ".join(f"{n} {state}" for state, n in counts.items()))
     if RESUMABLE in counts:
-        print(f"checkpoints in {checkpoints_root(out_dir, checkpoint_root)}")
+        print(f"checkpoints in {results.checkpoints}")
 
 
 def resolve_grid_flags(args: argparse.Namespace) -> None:
@@ -222,6 +221,7 @@ def run(args: argparse.Namespace) -> int:
         raise UserError("--gpus-per-run needs --ray (local runs train on the CPU)")
     # Only now: they import torch and SB3 (seconds), which a mistake in the flags must not wait for.
     from sb3_fer.benchmark.ray_executor import RayOptions
+    from sb3_fer.benchmark.results_dir import ResultsDir
     from sb3_fer.benchmark.runner import plan_runs, run_benchmark
     from sb3_fer.checkpoint import TrainingInterrupted
 
@@ -239,18 +239,13 @@ def run(args: argparse.Namespace) -> int:
         args.hyperparams,
         args.critic_probe,
     )
+    results = ResultsDir(args.output, args.checkpoint_dir)
     if args.status:
-        print_status(specs, args.output, args.checkpoint_freq, args.checkpoint_dir)
+        print_status(specs, results, args.checkpoint_freq)
         return 0
     try:  # run_benchmark resolves (and so validates) every run's entry before any trains
         summaries = run_benchmark(
-            specs,
-            args.output,
-            args.jobs,
-            args.discard_mismatched,
-            checkpoint_freq=args.checkpoint_freq,
-            ray=ray,
-            checkpoint_root=None if args.checkpoint_dir is None else str(args.checkpoint_dir),
+            specs, results, args.jobs, args.discard_mismatched, checkpoint_freq=args.checkpoint_freq, ray=ray
         )
     except TrainingInterrupted as stop:
         print(f"sb3-fer bench: {stop}; rerun the same command to resume", file=sys.stderr)

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import argparse
 import csv
-import json
 import shutil
 import sys
 from pathlib import Path
@@ -38,7 +37,7 @@ from sb3_fer.cli.run_folders import (
 from sb3_fer.zoo.variants import variant_names
 
 if TYPE_CHECKING:
-    from sb3_fer.zoo.hyperparams import RunConfig
+    from sb3_fer.zoo.training import Training
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -86,22 +85,6 @@ def write_evaluations_csv(callback: Any, path: Path) -> None:
             writer.writerow([step, float(np.mean(rewards)), float(np.std(rewards)), float(np.mean(lengths))])
 
 
-def _checkpoint(args: argparse.Namespace, env: Any, eval_env: Any, checkpoints: Path, config: dict[str, Any]) -> Any:
-    """The run's ``ResumableCheckpoint``, or None (turned off, or an env it cannot restore: warned)."""
-    from sb3_fer.checkpoint import ResumableCheckpoint, UnsupportedEnvError, check_supported
-
-    if args.checkpoint_freq <= 0:
-        return None
-    try:
-        for venv in (env, eval_env):
-            if venv is not None:
-                check_supported(venv)
-    except UnsupportedEnvError as error:
-        print(f"sb3-fer train: warning: {error}; training without checkpoints", file=sys.stderr)
-        return None
-    return ResumableCheckpoint(checkpoints, args.checkpoint_freq, settings=config)
-
-
 def run(args: argparse.Namespace) -> int:
     if args.checkpoint_freq < 0:
         raise ValueError(f"--checkpoint-freq must be >= 0 (0: no checkpoints), got {args.checkpoint_freq}")
@@ -116,19 +99,20 @@ def run(args: argparse.Namespace) -> int:
     if args.buffer is not None:
         check_buffer_names("--buffer", [args.buffer])
     # Only now: they import torch and SB3 (seconds), which a mistake in the flags must not wait for.
-    from sb3_fer.zoo.builder import build_model, make_env_pair
     from sb3_fer.zoo.resolve import resolve_config
+    from sb3_fer.zoo.training import Training
 
     config = resolve_config(args.algo, args.env, args.conf_file, args.buffer, args.hyperparams, args.n_timesteps)
     config.n_envs = args.n_envs or config.n_envs
     evaluate = args.eval_freq > 0
-    env, eval_env = make_env_pair(args.env, config, args.seed, with_eval=evaluate)
-    model = build_model(args.algo, env, config, args.seed, args.tensorboard_log, args.verbose, args.device)
+    training = Training(
+        args.algo, args.env, config, args.seed, evaluate, args.device, args.tensorboard_log, args.verbose
+    )
 
     settings = run_settings(args)
     root = args.log_folder / args.algo
     ckpt_root = None if args.checkpoint_dir is None else args.checkpoint_dir / args.algo
-    config_settings = json.loads(json.dumps(config.to_dict(), default=repr))
+    config_settings = config.snapshot()
     run_dir = None
     if args.checkpoint_freq > 0:
         run_dir = find_unfinished_run(root, args.env, settings, config_settings, ckpt_root)
@@ -145,7 +129,7 @@ def run(args: argparse.Namespace) -> int:
         if ckpt_root is not None and args.checkpoint_freq > 0:
             checkpoints.mkdir(parents=True, exist_ok=True)
             shutil.copyfile(params / "args.yml", checkpoints / "args.yml")
-        code = _train(args, config, env, eval_env, model, run_dir, checkpoints, config_settings)
+        code = _train(args, training, run_dir, checkpoints, config_settings)
     except BaseException:
         if (
             fresh
@@ -176,32 +160,26 @@ def _discard_if_unresumable(run_dir: Path, checkpoints: Path) -> bool:
 
 
 def _train(
-    args: argparse.Namespace,
-    config: RunConfig,
-    env: Any,
-    eval_env: Any,
-    model: Any,
-    run_dir: Path,
-    checkpoints: Path,
-    config_settings: dict[str, Any],
+    args: argparse.Namespace, training: Training, run_dir: Path, checkpoints: Path, config_settings: dict[str, Any]
 ) -> int:
-    """Train ``model`` into ``run_dir`` (fresh or resumed from ``checkpoints``) and save it there; the exit status."""
-    from stable_baselines3.common.callbacks import CallbackList, EvalCallback
+    """Train into ``run_dir`` (fresh or resumed from ``checkpoints``) and save the model there; the exit status."""
+    from stable_baselines3.common.callbacks import EvalCallback
     from stable_baselines3.common.vec_env import VecNormalize
 
     from sb3_fer.checkpoint import TrainingInterrupted, latest_checkpoint
 
-    evaluate = args.eval_freq > 0
-    checkpoint = _checkpoint(args, env, eval_env, checkpoints, config_settings)
-    resumed = checkpoint is not None and checkpoint.restore(model)
+    unsupported = training.add_checkpoint(checkpoints, args.checkpoint_freq, config_settings)
+    if unsupported is not None:
+        print(f"sb3-fer train: warning: {unsupported}; training without checkpoints", file=sys.stderr)
+    config, model, env, eval_env = training.config, training.model, training.env, training.eval_env
+    checkpoint, resumed = training.checkpoint, training.resumed
     callback = None
-    if evaluate:
-        assert eval_env is not None  # make_env_pair(with_eval=True) returns one
-        # eval_freq counts env.step() calls, each of which advances n_envs timesteps.
+    if args.eval_freq > 0:
+        assert eval_env is not None  # Training(with_eval=True) builds one
         callback = EvalCallback(
             eval_env,
             n_eval_episodes=args.eval_episodes,
-            eval_freq=max(args.eval_freq // config.n_envs, 1),
+            eval_freq=training.evaluation_calls(args.eval_freq),
             log_path=str(run_dir),
             deterministic=True,
             verbose=args.verbose,
@@ -211,16 +189,14 @@ def _train(
         print(f"resuming {what} at step {model.num_timesteps} from {checkpoint.restored_from}")  # type: ignore[union-attr]
     else:
         print(f"training {what} -> {run_dir}")
-    callbacks = [cb for cb in (callback, checkpoint) if cb is not None]
     interrupted = False
     try:
-        model.learn(
-            config.n_timesteps - model.num_timesteps,
-            callback=CallbackList(callbacks),
+        training.learn(
+            config.n_timesteps,
+            [] if callback is None else [callback],
             progress_bar=not args.no_progress_bar,
             # TensorBoard run names tell algorithms and buffers apart: sac_fer-window_Pendulum-v1_3_1.
             tb_log_name=f"{args.algo}_{args.buffer or config.buffer}_{run_dir.name}",
-            reset_num_timesteps=not resumed,
         )
     except TrainingInterrupted as stop:
         print(f"sb3-fer train: {stop}; rerun the same command to resume", file=sys.stderr)
@@ -238,9 +214,7 @@ def _train(
         write_evaluations_csv(callback, run_dir / "evaluations.csv")
     if checkpoint is not None and not interrupted:
         shutil.rmtree(checkpoints, ignore_errors=True)
-    env.close()
-    if eval_env is not None:
-        eval_env.close()
+    training.close()
     if interrupted:
         print(f"interrupted: saved the model trained so far to {run_dir}", file=sys.stderr)
         raise KeyboardInterrupt

@@ -63,7 +63,7 @@ def make_objective(
         training fails on a sampled point (NaN actions: a bad point, not a broken study), and when the
         draw repeats the values of a finished trial (resumed or concurrent workers).
     """
-    from sb3_fer.zoo.builder import build_model, make_env_pair
+    from sb3_fer.zoo.training import Training
 
     digest = settings.digest()
 
@@ -75,24 +75,22 @@ def make_objective(
             if previous.params == params:
                 raise optuna.TrialPruned(f"same parameters as finished trial {previous.number}")
         config = apply_params(settings.config, params)
-        env, eval_env = make_env_pair(settings.env_id, config, seed)
-        assert eval_env is not None  # make_env_pair(with_eval=True) returns one
-        model = build_model(settings.algo, env, config, seed=seed, verbose=verbose, device=device)
+        training = Training(settings.algo, settings.env_id, config, seed, device=device, verbose=verbose)
+        assert training.eval_env is not None  # Training(with_eval=True) builds one
         callback = TrialEvalCallback(
             trial,
-            eval_env,
+            training.eval_env,
             n_eval_episodes=settings.eval_episodes,
             eval_freq=settings.eval_freq,
             deterministic=True,
             verbose=0,
         )
         try:
-            model.learn(settings.n_timesteps, callback=callback)
+            training.learn(settings.n_timesteps, [callback])
         except (AssertionError, ValueError) as error:
             raise optuna.TrialPruned(f"training failed: {error}") from None
         finally:
-            env.close()
-            eval_env.close()
+            training.close()
         if callback.is_pruned:
             raise optuna.TrialPruned()
         return float(callback.last_mean_reward)
@@ -113,14 +111,9 @@ def check_trials_can_start(settings: TuneSettings, seed: int = 0, device: str = 
     ValueError
         Naming what SB3 or the builder refused.
     """
-    from sb3_fer.zoo.builder import build_model, make_env_pair
+    from sb3_fer.zoo.training import Training
 
-    env, eval_env = make_env_pair(settings.env_id, settings.config, seed)
     try:
-        build_model(settings.algo, env, settings.config, seed=seed, device=device)
+        Training(settings.algo, settings.env_id, settings.config, seed, device=device).close()
     except (TypeError, ValueError) as error:
         raise ValueError(f"no trial can start, as the entry does not build: {error}") from None
-    finally:
-        env.close()
-        if eval_env is not None:
-            eval_env.close()

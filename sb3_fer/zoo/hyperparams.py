@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import copy
 import importlib
+import json
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -185,6 +186,12 @@ class RunConfig:
         for key, value in self.model_kwargs.items():
             entry[key] = _zoo_string(value) if isinstance(value, dict) else value
         return entry
+
+    def snapshot(self) -> dict[str, Any]:
+        """:meth:`to_dict` as JSON values (classes and callables by their repr): what a checkpointed or
+        finished run records, and must match to be resumed or reused."""
+        loaded: dict[str, Any] = json.loads(json.dumps(self.to_dict(), default=repr))
+        return loaded
 
 
 def _zoo_string(mapping: dict[str, Any]) -> str:
