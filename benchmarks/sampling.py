@@ -118,7 +118,7 @@ def bench_per(size: int, batch: int, rounds: int, calls: int) -> dict[str, list[
 
     def ours() -> None:
         samples = per.sample(batch)
-        per.update_priorities(samples.indices, td_errors)
+        per.update_priorities(samples.ids, td_errors)
 
     def theirs() -> None:
         samples = reference.sample(batch, beta=per.beta)
@@ -128,7 +128,7 @@ def bench_per(size: int, batch: int, rounds: int, calls: int) -> dict[str, list[
 
     def lap_step() -> None:
         samples = lap.sample(batch)
-        lap.update_priorities(samples.indices, td_errors)
+        lap.update_priorities(samples.ids, td_errors)
 
     return time_interleaved(
         {

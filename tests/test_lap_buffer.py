@@ -19,7 +19,7 @@ def test_priorities_follow_the_lap_rule_after_known_updates(counter_spaces, alph
     buffer.priorities_fed_back = True  # this test feeds them back itself
     fill_with_counter(buffer, 4)
     np.random.seed(0)
-    ids = buffer.sample(4).indices
+    ids = buffer.sample(4).ids
     ids = np.append(ids, ids[0])  # the first id again, with another TD error: its last update wins
     leaves = ids % buffer.tree.capacity
     td = np.array([0.5, 2.0, -3.0, 0.001, 4.0])

@@ -34,7 +34,7 @@ def leaves_of(buffer, indices):
 def ids_of_every_valid_leaf(buffer):
     """Ids of all sampleable transitions, through the public API: a batch large enough to hit each."""
     batch_size = int(16 * buffer.tree.total / buffer.tree.min) + 1
-    ids = np.unique(buffer.sample(batch_size).indices)
+    ids = np.unique(buffer.sample(batch_size).ids)
     order = np.argsort(leaves_of(buffer, ids))
     return ids[order]
 
@@ -49,7 +49,7 @@ def set_random_priorities(buffer, seed):
 
 def check_rows_match_leaves(buffer, samples, newest_t):
     """Observations are [t, env]: the gathered transition is the one stored at the returned leaf."""
-    leaves = leaves_of(buffer, samples.indices)
+    leaves = leaves_of(buffer, samples.ids)
     obs = samples.observations.numpy()
     np.testing.assert_array_equal(obs[:, 1], leaves % buffer.n_envs)
     np.testing.assert_array_equal(obs[:, 0] % buffer.buffer_size, leaves // buffer.n_envs)
@@ -72,7 +72,7 @@ def test_sampling_frequencies_follow_priorities(counter_spaces, buffer_size, n_e
     draws = []
     for _ in range(400):
         samples = buffer.sample(256)
-        draws.append(leaves_of(buffer, samples.indices))
+        draws.append(leaves_of(buffer, samples.ids))
     check_rows_match_leaves(buffer, samples, newest_t=n_added - 1)
     draws = np.concatenate(draws)
     assert set(np.unique(draws)) <= set(leaves.tolist())
@@ -89,7 +89,7 @@ def test_is_weights_match_the_definition(counter_spaces):
     n_valid, total = len(p), sum(p.values())
     max_weight = max((n_valid * value / total) ** -0.7 for value in p.values())
     samples = buffer.sample(512)
-    expected_weights = [(n_valid * p[leaf] / total) ** -0.7 / max_weight for leaf in leaves_of(buffer, samples.indices)]
+    expected_weights = [(n_valid * p[leaf] / total) ** -0.7 / max_weight for leaf in leaves_of(buffer, samples.ids)]
     assert samples.weights.shape == (512, 1) and samples.weights.dtype == th.float32
     np.testing.assert_allclose(samples.weights[:, 0].numpy(), expected_weights, rtol=1e-6)
     assert samples.weights.max() <= 1.0
@@ -127,8 +127,8 @@ def test_torch_and_column_td_errors_are_accepted(counter_spaces):
     fill_with_counter(buffer, 10)
     samples = buffer.sample(4)
     td = th.tensor([[-1.0], [2.0], [-3.0], [4.0]], requires_grad=True) * 1.0
-    buffer.update_priorities(th.as_tensor(samples.indices), td)
-    leaves = leaves_of(buffer, samples.indices)
+    buffer.update_priorities(th.as_tensor(samples.ids), td)
+    leaves = leaves_of(buffer, samples.ids)
     last = {leaf: value for leaf, value in zip(leaves, [1.0, 2.0, 3.0, 4.0])}
     np.testing.assert_allclose(buffer.tree.get(np.array(list(last))), priority(np.array(list(last.values()))))
 
@@ -144,10 +144,10 @@ def test_non_finite_td_errors_are_refused_and_nothing_changes(counter_spaces, ba
     td = np.ones(8)
     td[[2, 5]] = bad
     with pytest.raises(ValueError, match="td_errors must be finite; got 2 NaN or inf"):
-        buffer.update_priorities(samples.indices, td)
+        buffer.update_priorities(samples.ids, td)
     with pytest.raises(ValueError, match="td_errors"):
-        buffer.update_priorities(samples.indices, th.as_tensor(td))
-    negative = samples.indices.copy()
+        buffer.update_priorities(samples.ids, th.as_tensor(td))
+    negative = samples.ids.copy()
     negative[6] = -1
     with pytest.raises(ValueError, match="non-negative integer ids"):
         buffer.update_priorities(negative, np.ones(8))
@@ -155,7 +155,7 @@ def test_non_finite_td_errors_are_refused_and_nothing_changes(counter_spaces, ba
     np.testing.assert_array_equal(buffer.tree._min, before[1])
     assert buffer.max_priority == before[2]
     with pytest.raises(ValueError, match="td_errors has 3 elements"):
-        buffer.update_priorities(samples.indices, np.ones(3))
+        buffer.update_priorities(samples.ids, np.ones(3))
 
 
 def test_stale_update_does_not_clobber_the_new_transition(counter_spaces):
@@ -189,7 +189,7 @@ def test_optimize_memory_usage_never_returns_the_invalid_row(counter_spaces):
     for _ in range(200):
         samples = buffer.sample(256)
         check_rows_match_leaves(buffer, samples, newest_t=116)  # next_obs = obs + 1: no stale pairing
-        draws.append(leaves_of(buffer, samples.indices) // 2)
+        draws.append(leaves_of(buffer, samples.ids) // 2)
     assert invalid not in np.concatenate(draws)
     # Writing the invalid row restores it (max priority) and invalidates the next one; an id of the
     # next row handed out before is stale and cannot revive it.
@@ -207,7 +207,7 @@ def test_total_mass_hit_exactly_stays_in_the_filled_range(counter_spaces, monkey
     set_random_priorities(buffer, seed=6)
     monkeypatch.setattr(np.random, "random", lambda size: np.full(size, uniform))
     samples = buffer.sample(16)
-    leaves = leaves_of(buffer, samples.indices)
+    leaves = leaves_of(buffer, samples.ids)
     assert leaves.max() == 73  # the last filled leaf, (row 36, env 1), is drawn
     assert (samples.observations[:, 0] <= 36).all()
 
@@ -250,12 +250,12 @@ def test_dones_ignore_timeouts_and_vecnormalize_is_applied():
     normalized = buffer.sample(64, env=venv)
     np.random.seed(8)
     plain = buffer.sample(64)
-    np.testing.assert_array_equal(normalized.indices, plain.indices)
+    np.testing.assert_array_equal(normalized.ids, plain.ids)
     np.testing.assert_allclose(
         normalized.observations.numpy(), venv.normalize_obs(plain.observations.numpy()), rtol=1e-5
     )
     np.testing.assert_allclose(normalized.rewards.numpy(), venv.normalize_reward(plain.rewards.numpy()), rtol=1e-5)
-    rows = leaves_of(buffer, plain.indices)
+    rows = leaves_of(buffer, plain.ids)
     np.testing.assert_array_equal(plain.rewards[:, 0].numpy(), rows)
     np.testing.assert_array_equal(plain.dones[:, 0].numpy(), (rows % 3 != 0).astype(np.float32))
 
@@ -266,7 +266,7 @@ def test_samples_type_and_registry(counter_spaces):
     samples = buffer.sample(5)
     assert isinstance(samples, PrioritizedReplayBufferSamples)
     assert samples._fields[:6] == ("observations", "actions", "next_observations", "dones", "rewards", "discounts")
-    assert samples.discounts is None and samples.indices.dtype == np.int64 and samples.indices.shape == (5,)
+    assert samples.discounts is None and samples.ids.dtype == np.int64 and samples.ids.shape == (5,)
     assert get_buffer_class("per") is PERReplayBuffer
     with pytest.raises(ValueError, match="Dict"):
         PERReplayBuffer(10, spaces.Dict({"x": counter_spaces[0]}), counter_spaces[1])
@@ -343,7 +343,20 @@ def test_save_load_round_trip_of_the_trees(tmp_path):
     first = original.sample(32)
     np.random.seed(9)
     second = restored.sample(32)
-    np.testing.assert_array_equal(first.indices, second.indices)
+    np.testing.assert_array_equal(first.ids, second.ids)
     assert th.equal(first.weights, second.weights) and th.equal(first.observations, second.observations)
-    restored.update_priorities(second.indices, np.ones(32))  # ids stay valid across save/load
+    restored.update_priorities(second.ids, np.ones(32))  # ids stay valid across save/load
     assert restored.tree.total != original.tree.total
+
+
+def test_the_0_2_name_indices_still_gives_the_ids_with_a_deprecation_warning(counter_spaces):
+    buffer = PERReplayBuffer(16, *counter_spaces, device="cpu")
+    fill_with_counter(buffer, 12)
+    buffer.priorities_fed_back = True  # a training loop's (the warning of a buffer nothing updates aside)
+    samples = buffer.sample(5)
+    with pytest.warns(DeprecationWarning, match=r"\.indices is now \.ids") as caught:
+        old = samples.indices
+    assert caught[0].filename == __file__  # the warning points at the caller's line
+    np.testing.assert_array_equal(old, samples.ids)
+    assert samples._fields[-1] == "ids" and samples[-1] is samples.ids  # the position of 0.2's field
+    buffer.update_priorities(old, np.ones(5))  # what a 0.2 loop hands back is still understood

@@ -79,8 +79,8 @@ def test_the_prioritized_figure_samplers_are_the_buffers_fed_exponential_td_erro
     for _ in range(n_rows):
         buffer.add(row, row, row, np.zeros(1), np.zeros(1), [{}])
         samples = buffer.sample(batch)
-        buffer.update_priorities(samples.indices, rng.exponential(1.0, batch))
-        np.add.at(counts, samples.indices % n_rows, 1)
+        buffer.update_priorities(samples.ids, rng.exponential(1.0, batch))
+        np.add.at(counts, samples.ids % n_rows, 1)
     simulated = simulate_draw_counts(buffer_age_sampler(name, n_rows), n_rows, batch, seed=3)
     assert np.array_equal(counts, simulated)
     assert buffer.max_priority > 1.0  # the TD errors did move the priorities

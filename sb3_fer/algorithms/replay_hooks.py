@@ -119,7 +119,7 @@ class ReplayHooks:
 
     def _after_critic_step(self, replay_data: Any, td_errors: th.Tensor | None) -> None:
         if td_errors is not None:
-            self.replay_buffer.update_priorities(replay_data.indices, td_errors)
+            self.replay_buffer.update_priorities(replay_data.ids, td_errors)
 
     def _record_replay(self) -> None:
         if self._prioritized and uses_importance_weights(self.replay_buffer):

@@ -133,26 +133,26 @@ class PERReplayBuffer(SumTreeReplayBuffer):
         )
         return self._prioritized(fields, weights, ids)
 
-    def update_priorities(self, indices: np.ndarray | th.Tensor, td_errors: np.ndarray | th.Tensor) -> None:
+    def update_priorities(self, ids: np.ndarray | th.Tensor, td_errors: np.ndarray | th.Tensor) -> None:
         """Set the priorities of sampled transitions to ``(|td_error| + eps) ** alpha``.
 
         Parameters
         ----------
-        indices : np.ndarray or th.Tensor
-            Shape ``(n,)``: ``indices`` of a batch returned by ``sample``. An id may repeat; its last
+        ids : np.ndarray or th.Tensor
+            Shape ``(n,)``: ``ids`` of a batch returned by ``sample``. An id may repeat; its last
             occurrence wins. Ids of transitions overwritten (or invalidated) since they were sampled
             are skipped, so a late update never clobbers the newer transition in the same slot.
         td_errors : np.ndarray or th.Tensor
             ``n`` TD errors (any shape with ``n`` elements), signed or absolute, finite.
         """
         td = td_errors.detach().cpu().numpy() if isinstance(td_errors, th.Tensor) else np.asarray(td_errors)
-        ids = indices.detach().cpu().numpy() if isinstance(indices, th.Tensor) else np.asarray(indices)
+        ids = ids.detach().cpu().numpy() if isinstance(ids, th.Tensor) else np.asarray(ids)
         td = td.astype(np.float64, copy=False).reshape(-1)
         ids = ids.reshape(-1)
         if td.shape != ids.shape:
-            raise ValueError(f"td_errors has {td.size} elements but indices has {ids.size}")
+            raise ValueError(f"td_errors has {td.size} elements but ids has {ids.size}")
         if ids.size and ids.dtype.kind not in "iu":
-            raise ValueError("indices must be the non-negative integer ids returned by sample()")
+            raise ValueError("ids must be the non-negative integer ids returned by sample()")
         # The finiteness and sign checks run inside the kernel's one pass; nothing is written before them.
         leaves, priorities, max_priority, n_not_finite, negative_id = _fresh_priorities(
             ids.astype(np.int64, copy=False),
@@ -167,7 +167,7 @@ class PERReplayBuffer(SumTreeReplayBuffer):
         if n_not_finite:
             raise ValueError(f"td_errors must be finite; got {n_not_finite} NaN or inf values")
         if negative_id:
-            raise ValueError("indices must be the non-negative integer ids returned by sample()")
+            raise ValueError("ids must be the non-negative integer ids returned by sample()")
         self.priorities_fed_back = True
         if not math.isfinite(max_priority):
             raise ValueError(f"td_errors too large: (|td_error| + eps) ** {self.alpha} overflows")

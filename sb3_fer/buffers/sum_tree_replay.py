@@ -7,7 +7,7 @@ Invariants
 - A leaf is non-empty (priority ``> 0``) exactly when its transition can be sampled: rows not yet
   written and, with ``optimize_memory_usage``, the row at ``pos`` of a full buffer have priority 0.
 - A new transition gets ``max_priority`` (1.0 to begin with; the subclass's rule may raise it).
-- Every write or invalidation of a row increments its *version*. The ``indices`` handed out with a
+- Every write or invalidation of a row increments its *version*. The ``ids`` handed out with a
   batch are ``version * (buffer_size * n_envs) + leaf``, so a later update can tell a transition from
   the one that has since replaced it in the same slot.
 
@@ -17,6 +17,7 @@ errors fed back), ``LAPReplayBuffer`` (floored TD errors), ``CUERReplayBuffer`` 
 
 from __future__ import annotations
 
+import warnings
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -36,9 +37,9 @@ class PrioritizedReplayBufferSamples(NamedTuple):
     """SB3's ``ReplayBufferSamples`` plus the importance-sampling weights and the ids to update.
 
     ``weights`` has shape ``(batch, 1)`` (float32, on the buffer's device; all ones for buffers without
-    IS weights). ``indices`` has shape ``(batch,)`` (numpy int64): opaque transition ids to hand back to
-    ``update_priorities``; the leaf (``row * n_envs + env``) is ``indices % (buffer_size * n_envs)``,
-    and equals ``indices`` until a slot is first overwritten.
+    IS weights). ``ids`` has shape ``(batch,)`` (numpy int64): opaque transition ids to hand back to
+    ``update_priorities``; the leaf (``row * n_envs + env``) is ``ids % (buffer_size * n_envs)``, and
+    equals ``ids`` until a slot is first overwritten. ``indices`` is its name of 0.2 (deprecated).
     """
 
     observations: th.Tensor
@@ -48,7 +49,18 @@ class PrioritizedReplayBufferSamples(NamedTuple):
     rewards: th.Tensor
     discounts: th.Tensor | None
     weights: th.Tensor
-    indices: np.ndarray
+    ids: np.ndarray
+
+    @property
+    def indices(self) -> np.ndarray:
+        """Deprecated name of :attr:`ids` (0.2): they are ids, not row indices."""
+        warnings.warn(
+            "PrioritizedReplayBufferSamples.indices is now .ids (ids version * capacity + leaf, not row "
+            "indices); .indices will be removed in 0.4",
+            DeprecationWarning,
+            stacklevel=2,
+        )
+        return self.ids
 
 
 class SumTreeReplayBuffer(DrawReplayBuffer):
@@ -159,7 +171,7 @@ class SumTreeReplayBuffer(DrawReplayBuffer):
         return leaves
 
     def ids_of(self, leaves: np.ndarray) -> np.ndarray:
-        """The ids ``version * capacity + leaf`` of drawn leaves, as a batch's ``indices`` holds them: what
+        """The ids ``version * capacity + leaf`` of drawn leaves, as a batch's ``ids`` holds them: what
         ``update_priorities`` takes (a custom loop that draws leaves itself, the diagnostics)."""
         return self._row_version[leaves // self.n_envs] * self.tree.capacity + leaves
 
@@ -168,4 +180,4 @@ class SumTreeReplayBuffer(DrawReplayBuffer):
         return self._prioritized(fields, np.ones((indices.shape[0], 1), dtype=np.float32), self.ids_of(indices))
 
     def _prioritized(self, fields: Fields, weights: np.ndarray, ids: np.ndarray) -> PrioritizedReplayBufferSamples:
-        return PrioritizedReplayBufferSamples(*fields, weights=to_tensor(self, weights), indices=ids)
+        return PrioritizedReplayBufferSamples(*fields, weights=to_tensor(self, weights), ids=ids)
