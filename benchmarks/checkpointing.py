@@ -49,6 +49,8 @@ def fill(model: sb3_fer.SAC, rows: int) -> None:
     rng = np.random.default_rng(0)
     for name in ("observations", "next_observations", "actions", "rewards", "behaviour_mean", "behaviour_log_std"):
         array = getattr(buffer, name)
+        if array is None:  # the behaviour policy, stored only for eq. 17/18 or kl_diagnostics
+            continue
         array[:rows] = rng.standard_normal(array[:rows].shape, dtype=np.float32)
     buffer.pos, buffer.full = rows % buffer.buffer_size, rows >= buffer.buffer_size
 
