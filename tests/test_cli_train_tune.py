@@ -115,6 +115,28 @@ def test_tune_td3_samples_beta1_only_into_a_journal_file(tmp_path):
     assert trial_params(JournalStorage(JournalFileBackend(str(journal))), "td3-Pendulum-v1-fer")[0].keys() == {"beta1"}
 
 
+def test_tune_samples_beta1_from_the_range_it_is_given(tmp_path):
+    journal = tmp_path / "study.log"
+    args = [*TUNE, "--n-trials", "3", "-f", str(tmp_path), "--storage", str(journal), "-v", "0", *TINY]
+    args[2] = "td3"
+    assert main([*args, "--sampler", "random", "--beta1-range", "1.5", "3"]) == 0
+    from optuna.storages.journal import JournalFileBackend, JournalStorage
+
+    study = optuna.load_study(
+        study_name="td3-Pendulum-v1-fer", storage=JournalStorage(JournalFileBackend(str(journal)))
+    )
+    assert {str(trial.distributions["beta1"]) for trial in study.trials} == {
+        str(optuna.distributions.FloatDistribution(1.5, 3.0, log=True))
+    }
+    assert all(1.5 <= trial.params["beta1"] <= 3.0 for trial in study.trials)
+
+
+def test_search_space_refuses_a_bad_beta1_range():
+    for bad in ((0.0, 1.0), (1.0, 1.0), (2.0, 1.0), (0.1, float("inf")), (0.1,)):
+        with pytest.raises(ValueError, match="beta1_range must be"):
+            search_space("td3", beta1_range=bad)
+
+
 def tune_study(log_folder, name="sac-Pendulum-v1-fer"):
     return optuna.load_study(study_name=name, storage=f"sqlite:///{log_folder / 'optuna.db'}")
 
@@ -133,6 +155,7 @@ def test_tune_refuses_to_join_a_study_of_other_settings_and_reports_what_trials_
         ([*tune, "learning_rate:3e-4", "--eval-episodes", "2"], ["eval_episodes (1 there, 2 now)"]),
         ([*tune, "learning_rate:3e-4", "--n-envs", "2"], ["hyperparameters.n_envs (1 there, 2 now)"]),
         ([*tune, "learning_rate:3e-4", "--tune-algo-params"], ["search_space.tau ('<unset>' there, 'Categorical"]),
+        ([*tune, "learning_rate:3e-4", "--beta1-range", "0.1", "3"], ["search_space.beta1", "high=3.0"]),
     ]
     for argv, named in refused:
         assert main(argv) == 2
@@ -238,6 +261,12 @@ TRAIN = ["train", "--algo", "sac", "--env", "Pendulum-v1", "--no-progress-bar"]
         ([*TRAIN, "-n", "0"], "--n-timesteps"),
         ([*TUNE, "--n-trials", "1", "--storage", "not-a-url", *TINY], "not-a-url"),
         ([*TUNE, "--n-trials", "0"], "--n-trials"),
+        (
+            [*TUNE, "--n-trials", "1", "--beta1-range", "0", "3"],
+            "--beta1-range must be LOW HIGH with 0 < LOW < HIGH, got 0 3",
+        ),
+        ([*TUNE, "--n-trials", "1", "--beta1-range", "2", "1"], "got 2 1"),
+        ([*TUNE, "--n-trials", "1", "--beta1-range", "0.1", "nan"], "got 0.1 nan"),
     ],
 )
 def test_user_errors_are_one_line_naming_the_value(args, named, capsys, tmp_path):

@@ -21,7 +21,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         "tune",
         help="Optuna search over FER's beta1 (and SAC's d_kl_max), buffer forced to fer",
         description=(
-            f"Sample beta1 (log-uniform {_span(BETA1_RANGE)}) and, for sac with kl_coef > 0, d_kl_max "
+            f"Sample beta1 (log-uniform, default {_span(BETA1_RANGE)}) and, for sac with kl_coef > 0, d_kl_max "
             f"(log-uniform {_span(D_KL_MAX_RANGE)}); train each trial for -n steps with the fer buffer, "
             "evaluate --n-evaluations times and prune on the way. Workers that share --storage and "
             "--study-name share one study; give each its own --seed, which seeds the sampler too. The study "
@@ -44,6 +44,14 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--n-startup-trials", type=int, default=5, help="random trials before TPE / pruning (5)")
     parser.add_argument("--n-evaluations", type=int, default=5, help="evaluations per trial, pruning points (5)")
     parser.add_argument(
+        "--beta1-range",
+        type=float,
+        nargs=2,
+        metavar=("LOW", "HIGH"),
+        default=list(BETA1_RANGE),
+        help=f"beta1's log-uniform range ({_span(BETA1_RANGE)}); a HIGH of 2-3 reaches near-uniform windows",
+    )
+    parser.add_argument(
         "--tune-sac-params",
         "--tune-algo-params",
         action="store_true",
@@ -64,6 +72,9 @@ def run(args: argparse.Namespace) -> int:
             raise UserError(f"--{flag.replace('_', '-')} must be positive, got {getattr(args, flag)}")
     if args.n_timesteps < args.n_evaluations:
         raise UserError(f"-n {args.n_timesteps} is fewer steps than --n-evaluations {args.n_evaluations}")
+    low, high = args.beta1_range
+    if not 0 < low < high < float("inf"):
+        raise UserError(f"--beta1-range must be LOW HIGH with 0 < LOW < HIGH, got {low:g} {high:g}")
     # Imported once the flags are checked: they import Optuna, torch and SB3 (seconds), which neither
     # `sb3-fer --help` nor a mistake in the flags must wait for.
     import yaml
@@ -83,6 +94,7 @@ def run(args: argparse.Namespace) -> int:
         tune_algo_params=args.tune_sac_params,
         n_evaluations=args.n_evaluations,
         eval_episodes=args.eval_episodes,
+        beta1_range=(low, high),
     )
     fixed = fixed_keys(args.hyperparams)
     if args.algo == "sac" and not has_kl_term(args.algo, settings.config) and "d_kl_max" not in fixed:

@@ -31,7 +31,11 @@ GAMMAS = (0.95, 0.98, 0.99, 0.995, 0.999)
 
 
 def search_space(
-    algo: str, tune_algo_params: bool = False, fixed: Collection[str] = (), kl_term: bool = True
+    algo: str,
+    tune_algo_params: bool = False,
+    fixed: Collection[str] = (),
+    kl_term: bool = True,
+    beta1_range: tuple[float, float] = BETA1_RANGE,
 ) -> dict[str, BaseDistribution]:
     """What a trial samples, by name (as in hyperparameter files), in sampling order.
 
@@ -46,15 +50,25 @@ def search_space(
     kl_term : bool
         Whether SAC has an eq. 18 term (``kl_coef > 0``, see ``has_kl_term``); without one ``d_kl_max``
         bounds nothing and is left out.
+    beta1_range : tuple of float
+        ``(low, high)`` of ``beta1``'s log-uniform range, ``0 < low < high`` (default
+        :data:`BETA1_RANGE`); a high of 2-3 reaches windows close to uniform replay.
 
     Returns
     -------
     dict of str to optuna.distributions.BaseDistribution
         Possibly empty, when ``fixed`` holds every name.
+
+    Raises
+    ------
+    ValueError
+        ``beta1_range`` is not two numbers with ``0 < low < high``.
     """
     from optuna.distributions import CategoricalDistribution, FloatDistribution
 
-    space: dict[str, BaseDistribution] = {"beta1": FloatDistribution(*BETA1_RANGE, log=True)}
+    check_beta1_range(beta1_range)
+    low, high = map(float, beta1_range)
+    space: dict[str, BaseDistribution] = {"beta1": FloatDistribution(low, high, log=True)}
     if algo == "sac" and kl_term:
         space["d_kl_max"] = FloatDistribution(*D_KL_MAX_RANGE, log=True)
     if tune_algo_params:
@@ -63,6 +77,17 @@ def search_space(
         space["tau"] = CategoricalDistribution(TAUS)
         space["gamma"] = CategoricalDistribution(GAMMAS)
     return {name: distribution for name, distribution in space.items() if name not in fixed}
+
+
+def check_beta1_range(beta1_range: Sequence[float]) -> None:
+    """Refuse a ``beta1`` range that is not ``(low, high)`` with ``0 < low < high``, naming it."""
+    if (
+        len(beta1_range) != 2
+        or not all(isinstance(v, int | float) and not isinstance(v, bool) for v in beta1_range)
+        or not 0 < beta1_range[0] < beta1_range[1]
+        or beta1_range[1] == float("inf")
+    ):
+        raise ValueError(f"beta1_range must be (low, high) with 0 < low < high, got {tuple(beta1_range)!r}")
 
 
 def sample_params(trial: optuna.Trial, space: Mapping[str, BaseDistribution]) -> dict[str, Any]:

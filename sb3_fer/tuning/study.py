@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 from sb3_fer.settings import differences
-from sb3_fer.tuning.space import apply_params, fixed_keys, has_kl_term, search_space
+from sb3_fer.tuning.space import BETA1_RANGE, apply_params, fixed_keys, has_kl_term, search_space
 
 if TYPE_CHECKING:
     import optuna
@@ -115,6 +115,7 @@ def tune_settings(
     tune_algo_params: bool = False,
     n_evaluations: int = 5,
     eval_episodes: int = 5,
+    beta1_range: tuple[float, float] | None = None,
 ) -> TuneSettings:
     """The settings of a study of FER's ``beta1`` for the entry of ``env_id``, by ``resolve_config``'s path.
 
@@ -134,6 +135,9 @@ def tune_settings(
         Also search learning rate, batch size, tau and gamma (``search_space``).
     n_evaluations, eval_episodes : int
         Evaluations per trial, and episodes per evaluation.
+    beta1_range : tuple of float, optional
+        ``beta1``'s log-uniform range (``search_space``; default ``BETA1_RANGE``). It is part of the
+        recorded search space, so workers of one study must give the same one.
 
     Raises
     ------
@@ -167,7 +171,9 @@ def tune_settings(
     entry_n_timesteps = resolve_config(algo, env_id, conf, "fer", kept).n_timesteps
     if n_envs is not None:
         config.n_envs = check_int("n_envs", n_envs, 1)
-    space = search_space(algo, tune_algo_params, fixed_keys(kept), has_kl_term(algo, config))
+    space = search_space(
+        algo, tune_algo_params, fixed_keys(kept), has_kl_term(algo, config), beta1_range or BETA1_RANGE
+    )
     if not space:
         raise ValueError("every tuned parameter is fixed by -params: nothing to search")
     return TuneSettings(algo, env_id, config, space, n_evaluations, eval_episodes, entry_n_timesteps)
