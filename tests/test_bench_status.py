@@ -56,3 +56,16 @@ def test_finished_runs_show_their_last_evaluation_by_that_name_in_old_and_new_su
         f"{new}      finished     last evaluation -99.5",
     ]
     assert "final return" not in "\n".join(lines)  # the report's name for the mean of the last evaluations
+
+
+def test_a_results_dir_pickles_as_it_is_for_spawned_runs_and_ray_tasks(tmp_path, monkeypatch):
+    import pickle
+
+    for results in (ResultsDir(tmp_path / "out"), ResultsDir(tmp_path / "out", tmp_path / "ckpt")):
+        again = pickle.loads(pickle.dumps(results))
+        assert again == results and again.checkpoints == results.checkpoints
+    assert ResultsDir(tmp_path / "out").checkpoints == tmp_path / "out" / "checkpoints"
+    monkeypatch.chdir(tmp_path)
+    # Under a checkpoint root, a run's checkpoints are ROOT/<name of DIR>, however DIR is spelt.
+    assert ResultsDir("out", "ckpt").checkpoint_dir("r") == ResultsDir(tmp_path / "out", "ckpt").checkpoint_dir("r")
+    assert ResultsDir(".", tmp_path / "ckpt").checkpoints == tmp_path / "ckpt" / tmp_path.name

@@ -137,17 +137,21 @@ def execute_run(
     if done is not None:
         return done
     resolved = run if isinstance(run, ResolvedRun) else spec.resolve()
-    job = _Run(resolved, results, checkpoint_freq, device)
+    job: _Run | None = None
 
     def stop(signum: int) -> None:
         # With a checkpoint, stop at its next step boundary; without one there is nothing to save.
-        checkpoint = job.training.checkpoint
+        checkpoint = None if job is None else job.training.checkpoint
         if checkpoint is None:
             raise TrainingInterrupted(signum, None)
         checkpoint.request_stop(signum)
 
     with on_stop_signals(stop) as received:
-        summary = job.train()
+        job = _Run(resolved, results, checkpoint_freq, device)  # restores the checkpoint: inside the handler
+        try:
+            summary = job.train()
+        finally:
+            job.training.close()
     if received:
         raise TrainingInterrupted(received[0], None)
     return summary

@@ -18,10 +18,10 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 from sb3_fer.benchmark.execute import execute_run
+from sb3_fer.benchmark.results_dir import ResultsDir
 from sb3_fer.checkpoint import TrainingInterrupted
 
 if TYPE_CHECKING:
-    from sb3_fer.benchmark.results_dir import ResultsDir
     from sb3_fer.benchmark.spec import RunSpec
 
 TASK_NAME = "sb3_fer_bench"  # Ray titles a worker running a task "ray::<name>" (ps, the dashboard)
@@ -80,6 +80,9 @@ def run_on_ray(
     if not ray.is_initialized():
         ray.init(address=options.address, log_to_driver=True)
     task: Any = ray.remote(execute_run)
+    # Workers may not share the driver's working directory: give them absolute paths.
+    root = results.checkpoint_root
+    on_workers = ResultsDir(results.path.absolute(), None if root is None else root.absolute())
     device = "cuda" if options.gpus_per_run > 0 else "cpu"
     pending = {
         task.options(
@@ -90,7 +93,7 @@ def run_on_ray(
             # A worker stopped by a signal (drain, preemption) checkpointed: run it again. Any other
             # exception is a bug or a bad setting, not a lost worker.
             retry_exceptions=[TrainingInterrupted],
-        ).remote(spec, results, checkpoint_freq, device): spec
+        ).remote(spec, on_workers, checkpoint_freq, device): spec
         for spec in todo
     }
     summaries, failures = [], []

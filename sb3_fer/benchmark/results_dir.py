@@ -31,7 +31,6 @@ from __future__ import annotations
 
 import contextlib
 import csv
-import fcntl
 import json
 import os
 import shutil
@@ -128,6 +127,8 @@ class ResultsDir:
     @contextlib.contextmanager
     def locked(self) -> Iterator[None]:
         """Hold ``DIR/.lock`` for a read-modify-write of the CSV files."""
+        import fcntl  # POSIX only, and only the writers need it: the report reads on any system
+
         with open(self.path / ".lock", "a") as stream:
             fcntl.flock(stream, fcntl.LOCK_EX)
             try:

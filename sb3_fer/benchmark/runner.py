@@ -1,16 +1,17 @@
 """Run a benchmark grid (env x buffer x seed): incremental ``results.csv``, resumable, parallel, shardable.
 
-The output directory's files are defined in :mod:`sb3_fer.benchmark.schema`: ``results.csv`` (one row per
-evaluation), ``diagnostics.csv`` (training scalars), ``runs/<run>.json`` (written when a run finishes, with
-the ``settings`` that define it: resolved hyperparameters, n_timesteps, eval_freq, eval_episodes, sb3_fer
-version) and ``checkpoints/<run>/`` (those of an unfinished run, ``sb3_fer.benchmark.execute``).
+The output directory is a :class:`~sb3_fer.benchmark.results_dir.ResultsDir` (its files' columns:
+:mod:`sb3_fer.benchmark.schema`): ``results.csv`` (one row per evaluation), ``diagnostics.csv`` (training
+scalars), ``runs/<run>.json`` (written when a run finishes, with the ``settings`` that define it: resolved
+hyperparameters, n_timesteps, eval_freq, eval_episodes, sb3_fer version) and the checkpoints of unfinished
+runs (``DIR/checkpoints/<run>/``, or under ``--checkpoint-dir``; ``sb3_fer.benchmark.execute``).
 
 A run counts as done only when its JSON exists. When the benchmark is resumed, an interrupted run
 continues from its newest complete checkpoint, and its rows (of both CSV files) after that step are
 dropped; a run with no checkpoint loses its rows and starts again. A finished run or a checkpoint is
 reused only if its settings are those asked for now: otherwise the benchmark refuses, naming the
-differences, unless told to discard the mismatched runs (which are then redone). Shards (``--shard i/n``) take every
-n-th run of the sorted grid; give each machine its own DIR and pass all of them to ``sb3-fer report``.
+differences, unless told to discard the mismatched runs (which are then redone). Shards (``--shard i/n``)
+take every n-th run of the sorted grid; give each machine its own DIR and pass all of them to ``sb3-fer report``.
 """
 
 from __future__ import annotations

@@ -1,5 +1,6 @@
-"""One training run as ``sb3-fer train``, ``bench`` and ``tune`` set it up: the env pair, the model, the
-checkpoint and the settings snapshot a resume must match.
+"""One training run as ``sb3-fer train``, ``bench`` and ``tune`` set it up: the env pair, the model and,
+for train and bench, the checkpoint, given the settings snapshot (``RunConfig.snapshot``) a resume must
+match.
 
 Each command adds only what is its own around a :class:`Training`: ``train`` its rl_zoo3 folders,
 progress bar and TensorBoard; ``bench`` its evaluation rows and summary; ``tune`` its trial reports and
@@ -61,7 +62,7 @@ class Training:
         except BaseException:
             self.close()
             raise
-        self.model = cast(OffPolicyAlgorithm, model)  # every algorithm of sb3_fer.algorithms.ALGOS is
+        self.model = cast(OffPolicyAlgorithm, model)  # every algorithm of sb3_fer.algorithms.ALGOS is one
         self.checkpoint: ResumableCheckpoint | None = None
         self.resumed = False
 
