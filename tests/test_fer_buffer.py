@@ -206,3 +206,43 @@ def test_registry():
     assert buffer_name(FERDictReplayBuffer) == "fer"
     with pytest.raises(ValueError, match="'nope'"):
         get_buffer_class("nope")
+
+
+@pytest.mark.parametrize("share", [0.25, 0.5, 1.0])
+def test_a_uniform_share_mixes_uniform_ages_into_the_window(counter_spaces, share):
+    np.random.seed(1)
+    buffer = FERReplayBuffer(1000, *counter_spaces, device="cpu", beta1=0.1, uniform_share=share)
+    fill_with_counter(buffer, 2600)  # wrapped: ages count back from the newest row across the seam
+    batch = 256
+    n_uniform = int(np.floor(share * batch + 0.5))
+    draws = [sampled_ages(buffer, newest_t=2599, batch_size=batch)[0] for _ in range(400)]
+    # The window's part and the uniform part lie in fixed positions of each batch.
+    window = np.concatenate([ages[: batch - n_uniform] for ages in draws])
+    uniform = np.concatenate([ages[batch - n_uniform :] for ages in draws])
+    assert chi_square_pvalue(uniform, np.full(1000, 1e-3)) > 1e-3
+    if window.size:
+        assert chi_square_pvalue(window, half_normal_pmf(1000, 0.1 * 1000)) > 1e-3
+    # And the batch as a whole follows the mixture (1 - s') window + s' uniform, s' = n_uniform / batch.
+    mixed = (1 - n_uniform / batch) * half_normal_pmf(1000, 100.0) + n_uniform / batch / 1000
+    assert chi_square_pvalue(np.concatenate(draws), mixed) > 1e-3
+
+
+def test_no_uniform_share_draws_as_the_window_alone_did(counter_spaces):
+    rows = []
+    for share in ({}, {"uniform_share": 0.0}, {"uniform_share": 0.001}):  # 0.001 * 64 rounds to 0 rows
+        np.random.seed(3)
+        buffer = FERReplayBuffer(100, *counter_spaces, device="cpu", **share)
+        fill_with_counter(buffer, 150)
+        rows.append(buffer.sample(64).observations.numpy())
+    np.testing.assert_array_equal(rows[0], rows[1])
+    np.testing.assert_array_equal(rows[0], rows[2])
+
+
+@pytest.mark.parametrize("share", [-0.1, 1.5, float("nan")])
+def test_a_uniform_share_outside_0_1_is_refused(counter_spaces, share):
+    with pytest.raises(ValueError, match=r"uniform_share must be a finite number"):
+        FERReplayBuffer(100, *counter_spaces, device="cpu", uniform_share=share)
+    with pytest.raises(ValueError, match=r"uniform_share"):
+        FERDictReplayBuffer(
+            100, spaces.Dict({"x": counter_spaces[0]}), counter_spaces[1], device="cpu", uniform_share=share
+        )

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import warnings
 from typing import TYPE_CHECKING, Any, NamedTuple
 
@@ -21,8 +22,8 @@ from sb3_fer.buffers.focused_window import (
 )
 from sb3_fer.buffers.gather import flat_indices, gather_transitions, take_flat, to_tensor
 from sb3_fer.buffers.rows import check_not_empty, n_valid_rows, rows_from_ages
-from sb3_fer.buffers.sampling import DrawReplayBuffer, Fields, caller_stacklevel
-from sb3_fer.validation import check_buffer_arguments, check_int
+from sb3_fer.buffers.sampling import DrawReplayBuffer, Fields, caller_stacklevel, integers
+from sb3_fer.validation import check_buffer_arguments, check_int, check_number
 
 
 class FERReplayBufferSamples(NamedTuple):
@@ -63,6 +64,7 @@ class _FocusedSampling(_BufferBase):
 
     window: FocusedWindow
     # Class attributes, so that a buffer pickled before they existed loads with them.
+    uniform_share: float = 0.0
     kls_reported: bool = False
     _warned_inert_d_kl_mid: bool = False
 
@@ -96,9 +98,14 @@ class _FocusedSampling(_BufferBase):
         return n_valid_rows(self)
 
     def _draw_ages(self, batch_size: int, n_rows: int, rng: np.random.Generator | None) -> np.ndarray:
-        """Ages from the truncated half-normal window (docs/algorithm.md section 2)."""
+        """Ages from the truncated half-normal window (docs/algorithm.md section 2), and with a
+        ``uniform_share`` s the last ``floor(s * batch_size + 1/2)`` of them uniform over all rows."""
         self._warn_if_d_kl_mid_is_inert()
-        return truncated_half_normal_ages(n_rows, self.window.sigma(n_rows), batch_size, rng)
+        n_uniform = math.floor(self.uniform_share * batch_size + 0.5)
+        ages = truncated_half_normal_ages(n_rows, self.window.sigma(n_rows), batch_size - n_uniform, rng)
+        if n_uniform == 0:  # no draw at all: the window alone consumes the generator as it always has
+            return ages
+        return np.concatenate([ages, integers(n_rows, n_uniform, rng)])
 
     def _warn_if_d_kl_mid_is_inert(self) -> None:
         """Warn once that ``d_kl_mid`` does nothing when the sampler never reports KLs (stock SAC, any TD3)."""
@@ -135,6 +142,10 @@ class FERReplayBuffer(_FocusedSampling, DrawReplayBuffer):
         Clipping range of ``D_KL,mid / D_KL``.
     kl_smoothing : float
         EMA coefficient applied to reported batch KLs.
+    uniform_share : float
+        Share of each batch drawn uniformly over all stored rows instead of from the window, in
+        ``[0, 1]``: ``floor(uniform_share * batch_size + 1/2)`` rows (default 0, the window alone; 1 is
+        uniform replay).
     n_steps, gamma
         n-step returns (``sb3_fer.buffers.gather.FlatGather``); default 1-step.
     """
@@ -146,10 +157,12 @@ class FERReplayBuffer(_FocusedSampling, DrawReplayBuffer):
         d_kl_mid: float | str | None = DEFAULT_D_KL_MID,
         ratio_bounds: tuple[float, float] = DEFAULT_RATIO_BOUNDS,
         kl_smoothing: float = DEFAULT_KL_SMOOTHING,
+        uniform_share: float = 0.0,
         **kwargs: Any,
     ) -> None:
         check_buffer_arguments("FERReplayBuffer", args, kwargs)
         self.window = FocusedWindow(beta1, d_kl_mid, ratio_bounds, kl_smoothing)
+        self.uniform_share = check_number("uniform_share", uniform_share, 0.0, 1.0)
         super().__init__(*args, **kwargs)
         self.behaviour_mean: np.ndarray | None = None
         self.behaviour_log_std: np.ndarray | None = None
@@ -224,6 +237,7 @@ class FERDictReplayBuffer(_FocusedSampling, DictReplayBuffer):
         d_kl_mid: float | str | None = DEFAULT_D_KL_MID,
         ratio_bounds: tuple[float, float] = DEFAULT_RATIO_BOUNDS,
         kl_smoothing: float = DEFAULT_KL_SMOOTHING,
+        uniform_share: float = 0.0,
         n_steps: int = 1,
         **kwargs: Any,
     ) -> None:
@@ -233,6 +247,7 @@ class FERDictReplayBuffer(_FocusedSampling, DictReplayBuffer):
         if kwargs.get("optimize_memory_usage") or (len(args) > 5 and args[5]):
             raise ValueError("optimize_memory_usage=True is not supported by FERDictReplayBuffer (nor by SB3's)")
         self.window = FocusedWindow(beta1, d_kl_mid, ratio_bounds, kl_smoothing)
+        self.uniform_share = check_number("uniform_share", uniform_share, 0.0, 1.0)
         super().__init__(*args, **kwargs)
 
     stores_behaviour_policy = False
