@@ -282,3 +282,35 @@ def test_unknown_algo_is_refused_by_argparse(algo, capsys):
     assert exit_info.value.code == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert repr(algo) in err[-1] and "Traceback" not in "\n".join(err)
+
+
+def test_study_trials_finishes_a_study_whose_worker_was_killed(tmp_path, monkeypatch, capsys):
+    from sb3_fer.tuning import storage as tune_storage
+
+    monkeypatch.setattr(tune_storage, "HEARTBEAT_INTERVAL", 1)
+    monkeypatch.setattr(tune_storage, "GRACE_PERIOD", 1)
+    tune = [*TUNE, "--n-trials", "5", "-f", str(tmp_path), "-v", "0", "--sampler", "random", *TINY]
+    assert main([*tune, "--study-trials", "2"]) == 0
+    assert "0 of its 2 trials finished" in capsys.readouterr().out
+    study = tune_study(tmp_path)
+    assert len(study.trials) == 2  # --study-trials 2 stopped the worker before its --n-trials 5
+    # A worker killed mid-trial leaves it running, with a heartbeat that then stops.
+    storage = tune_storage.open_storage(f"sqlite:///{tmp_path / 'optuna.db'}")
+    study = optuna.load_study(study_name="sac-Pendulum-v1-fer", storage=storage)
+    with pytest.warns(UserWarning, match="Heartbeat of storage"):  # Optuna's: ask() is not optimize()
+        killed = study.ask()
+    storage.record_heartbeat(killed._trial_id)
+    import time
+
+    time.sleep(2.5)  # past the grace period
+    finished = (optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.PRUNED)
+    assert main([*tune, "--study-trials", "3"]) == 0
+    assert "2 of its 3 trials finished" in capsys.readouterr().out
+    states = [trial.state for trial in tune_study(tmp_path).trials]
+    assert states.count(optuna.trial.TrialState.FAIL) == 1  # the killed one, marked failed by the heartbeat
+    assert sum(state in finished for state in states) == 3
+    assert main([*tune, "--study-trials", "2"]) == 0  # already 3 >= 2 finished: nothing runs
+    assert "3 of its 2 trials finished" in capsys.readouterr().out
+    assert len(tune_study(tmp_path).trials) == 4
+    assert main([*TUNE, "--n-trials", "1", "--study-trials", "0", "-f", str(tmp_path)]) == 2
+    assert "--study-trials must be positive, got 0" in capsys.readouterr().err

@@ -33,6 +33,13 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     add_n_timesteps_argument(parser, "training steps per trial", required=True)
     parser.add_argument("--n-trials", type=int, required=True, help="trials run by this worker")
     parser.add_argument(
+        "--study-trials",
+        type=int,
+        metavar="N",
+        help="stop once the study holds N finished (complete or pruned) trials, counting every worker's: "
+        "rerun a cut worker with the same N to finish the study",
+    )
+    parser.add_argument(
         "--storage",
         metavar="URL",
         help="Optuna RDB URL (sqlite:///file.db, postgresql+psycopg2://user:pw@host/db, ...) or a *.log path "
@@ -67,6 +74,8 @@ def _span(bounds: tuple[float, float]) -> str:
 def run(args: argparse.Namespace) -> int:
     check_run_arguments(args)
     check_output_dir("-f/--log-folder", args.log_folder)
+    if args.study_trials is not None and args.study_trials < 1:
+        raise UserError(f"--study-trials must be positive, got {args.study_trials}")
     for flag in ("n_timesteps", "n_trials", "n_evaluations", "eval_episodes", "n_startup_trials"):
         if getattr(args, flag) < (0 if flag == "n_startup_trials" else 1):
             raise UserError(f"--{flag.replace('_', '-')} must be positive, got {getattr(args, flag)}")
@@ -77,6 +86,7 @@ def run(args: argparse.Namespace) -> int:
         raise UserError(f"--beta1-range must be LOW HIGH with 0 < LOW < HIGH, got {low:g} {high:g}")
     # Imported once the flags are checked: they import Optuna, torch and SB3 (seconds), which neither
     # `sb3-fer --help` nor a mistake in the flags must wait for.
+    import optuna
     import yaml
 
     from sb3_fer.tuning import study as tuning
@@ -114,7 +124,16 @@ def run(args: argparse.Namespace) -> int:
         print(f"joining study {study_name!r}: {len(study.trials)} trials so far, with the same settings")
         study.sampler = tuning.make_sampler(args.sampler, args.n_startup_trials, args.seed, len(study.trials))
     objective = make_objective(settings, seed=args.seed, device=args.device, verbose=args.verbose)
-    study.optimize(objective, n_trials=args.n_trials, gc_after_trial=True)
+    finished = (optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.PRUNED)
+    n_trials, callbacks = args.n_trials, []
+    if args.study_trials is not None:
+        # Optuna's callback stops this worker once the study holds that many, whoever ran them.
+        done = len(study.get_trials(deepcopy=False, states=finished))
+        n_trials = min(n_trials, max(args.study_trials - done, 0))
+        callbacks.append(optuna.study.MaxTrialsCallback(args.study_trials, states=finished))
+        print(f"study {study_name!r}: {done} of its {args.study_trials} trials finished")
+    if n_trials:
+        study.optimize(objective, n_trials=n_trials, gc_after_trial=True, callbacks=callbacks)
 
     best, n_completed = tuning.best_trial(study, settings)
     name = f"{args.algo}_{args.env.replace('/', '-')}"

@@ -3,12 +3,22 @@
 Workers that share a study share its storage; those that start together race to create its tables,
 and ``open_storage`` retries the loser rather than fail it. A URL in an error is shown without its
 password.
+
+A database storage records a heartbeat of every running trial (Optuna's, every
+:data:`HEARTBEAT_INTERVAL` seconds), so that the trial of a worker that was killed (a time limit, the
+end of a session) is marked failed by the next worker after :data:`GRACE_PERIOD` seconds instead of
+staying "running" for ever. Optuna's journal storage keeps no heartbeat: there such a trial stays
+running, and counts for nothing (``--study-trials`` counts finished trials only).
 """
 
 from __future__ import annotations
 
 import time
+import warnings
 from typing import Any
+
+HEARTBEAT_INTERVAL = 60
+GRACE_PERIOD = 300  # beyond a trial's slowest evaluation, during which no heartbeat is missed anyway
 
 
 def open_storage(url: str) -> Any:
@@ -35,7 +45,11 @@ def open_storage(url: str) -> Any:
     failure: Exception
     for attempt in range(4):
         try:
-            return optuna.storages.RDBStorage(url, engine_kwargs=engine_kwargs)
+            with warnings.catch_warnings():  # the heartbeat is "experimental" in Optuna, and chosen knowingly
+                warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
+                return optuna.storages.RDBStorage(
+                    url, engine_kwargs=engine_kwargs, heartbeat_interval=HEARTBEAT_INTERVAL, grace_period=GRACE_PERIOD
+                )
         except (IntegrityError, OperationalError, ProgrammingError) as error:
             # Workers starting together on a new database race to create Optuna's tables; the loser
             # fails on a duplicate, and finds the tables there when it tries again.
