@@ -169,3 +169,21 @@ def test_bench_records_diagnostics_per_evaluation_and_report_draws_them(tmp_path
     markdown, _ = write_report([out], tmp_path / "report")
     assert (tmp_path / "report" / "diagnostics_Pendulum-v1.png").stat().st_size > 10_000
     assert "diagnostics_Pendulum-v1.png" in markdown
+
+
+@pytest.mark.parametrize("algo", ["td3", "ddpg", "dqn"])
+def test_a_variant_without_eq17_or_eq18_is_its_buffer_for_other_algorithms(algo):
+    env = "CartPole-v1" if algo == "dqn" else "Pendulum-v1"
+    narrow = resolve_config(algo, env, buffer="fer-window-narrow")
+    plain = resolve_config(algo, env, buffer="fer")
+    assert narrow.buffer == "fer" and narrow.buffer_kwargs == {**plain.buffer_kwargs, "beta1": 1 / 9, "d_kl_mid": None}
+    assert narrow.model_kwargs == plain.model_kwargs  # no SAC-FER option reaches a non-SAC model
+    model = build_model(algo, make_env_pair(env, narrow, 0, with_eval=False)[0], narrow, seed=0, device="cpu")
+    assert isinstance(model.replay_buffer, FERReplayBuffer) and model.replay_buffer.beta1 == pytest.approx(1 / 9)
+    for name in (name for name, variant in VARIANTS.items() if variant.needs_sac):
+        with pytest.raises(ValueError, match=f"buffer '{name}' is a SAC-FER variant with eq. 17 or eq. 18"):
+            resolve_config(algo, env, buffer=name)
+
+
+def test_needs_sac_is_whether_eq17_or_eq18_is_on():
+    assert {name for name, variant in VARIANTS.items() if not variant.needs_sac} == {"fer-window", "fer-window-narrow"}

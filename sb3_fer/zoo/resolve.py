@@ -90,6 +90,11 @@ def resolve_config(
     elif "replay_buffer_class" in overrides:
         _check_same_buffer(buffer, overrides.pop("replay_buffer_class"))
     variant = get_variant(buffer) if buffer is not None else None
+    if variant is not None and algo != "sac" and variant.needs_sac:
+        raise ValueError(
+            f"buffer {buffer!r} is a SAC-FER variant with eq. 17 or eq. 18, which only --algo sac has "
+            f"(not {algo}); variants without them (fer-window, fer-window-narrow, ...) work with any algo"
+        )
     if variant is not None:
         buffer = variant.buffer
     if buffer is not None:
@@ -100,7 +105,8 @@ def resolve_config(
     config = parse_hyperparams(entry, overrides)
     if variant is not None:  # on top of the entry, under -params
         config.buffer_kwargs.update({k: v for k, v in variant.buffer_kwargs.items() if k not in overrides})
-        config.model_kwargs.update({k: v for k, v in variant.model_kwargs.items() if k not in overrides})
+        if algo == "sac":  # its SAC-FER options: SAC's only, and all off when it is used with another algo
+            config.model_kwargs.update({k: v for k, v in variant.model_kwargs.items() if k not in overrides})
     if config.buffer != "fer":
         # The entry's SAC-FER keys had no effect with another buffer; a user's explicit ones are kept
         # (sb3_fer.SAC warns that they have none).

@@ -1,6 +1,8 @@
 """Named variants of SAC-FER: which of the paper's three parts (window, eq. 17, eq. 18) are on.
 
 A variant is used wherever a buffer name is (``sb3-fer train --buffer``, ``sb3-fer bench --buffers``):
+with ``--algo sac``, and with TD3, DDPG and DQN when it needs nothing only SAC has
+(``Variant.needs_sac``: no eq. 17, no eq. 18), where it is its buffer and buffer arguments. With SAC
 it selects its buffer, sets every SAC-FER option of ``sb3_fer.SAC`` that can change the learning (so
 that it means the same whatever the defaults are; not ``kl_diagnostics``) and the buffer keys it
 names, on top of the entry's own values (so ``beta1`` comes from the entry unless the variant fixes
@@ -25,6 +27,14 @@ class Variant:
     description: str
     buffer_kwargs: dict[str, Any] = field(default_factory=dict)
     model_kwargs: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def needs_sac(self) -> bool:
+        """Whether it has a part only ``sb3_fer.SAC`` has (eq. 17's ``d_kl_mid`` or eq. 18's ``kl_coef > 0``).
+
+        A variant without one is its buffer and buffer arguments for TD3, DDPG and DQN (its SAC-FER
+        options, all off, are SAC's only)."""
+        return self.model_kwargs.get("kl_coef", 0.0) > 0 or self.buffer_kwargs.get("d_kl_mid") is not None
 
 
 # What a variant gives the SAC-FER options it does not name: the paper's (D_max = 5, eq. 17 fed by the
