@@ -304,6 +304,13 @@ benchmarks/results/halfcheetah-td3-100k-seeds3456/report:
 - fer
 - -o
 - benchmarks/results/halfcheetah-td3-100k-seeds3456/report
+# RESULTS 8.4
+benchmarks/results/halfcheetah-td3-100k-probe/report:
+- report
+- benchmarks/results/halfcheetah-td3-100k-probe
+- --finished-only
+- -o
+- benchmarks/results/halfcheetah-td3-100k-probe/report
 # RESULTS 8.1
 benchmarks/results/ddpg-100k/report:
 - report

@@ -26,7 +26,10 @@ EXPECTED = {
     "fer-window-narrow": (0.0, 5.0, None, 1 / 9),
     "fer-robust": (1.0, 5.0, 1.0, 1 / 3),
     "fer-weak-kl": (0.1, 5.0, 1.0, 1 / 3),
+    "fer-mix50": (0.0, 5.0, None, 1 / 3),
+    "fer-mix25": (0.0, 5.0, None, 1 / 3),
 }
+UNIFORM_SHARE = {"fer-mix50": 0.5, "fer-mix25": 0.25}
 # And the repair options of the candidates: (window_kl, kl_form, kl_scale).
 REPAIR = {"fer-robust": ("median", "mean_only", "ent_coef"), "fer-weak-kl": ("median", "full", "none")}
 
@@ -56,6 +59,7 @@ def test_variant_builds_the_configuration_it_names(name):
     assert buffer.window.d_kl_mid == d_kl_mid
     assert buffer.beta1 == pytest.approx(beta1)
     assert (model.window_kl, model.kl_form, model.kl_scale) == REPAIR.get(name, ("mean", "full", "none"))
+    assert buffer.uniform_share == UNIFORM_SHARE.get(name, 0.0)
     # The same through the train/tune path, and -params still wins over the variant.
     config = resolve_config("sac", "Pendulum-v1", buffer=name, params=["kl_coef:0.25", "beta1:0.5"])
     assert config.buffer == "fer" and config.model_kwargs["kl_coef"] == 0.25
@@ -117,6 +121,7 @@ def test_variant_kwargs_build_the_variant_in_python(name):
     assert (model.kl_coef, model.d_kl_max, model.replay_buffer.window.d_kl_mid) == (kl_coef, d_kl_max, d_kl_mid)
     assert model.replay_buffer.beta1 == pytest.approx(beta1)
     assert (model.window_kl, model.kl_form, model.kl_scale) == REPAIR.get(name, ("mean", "full", "none"))
+    assert model.replay_buffer.uniform_share == UNIFORM_SHARE.get(name, 0.0)
 
 
 def test_variant_kwargs_refuses_an_unknown_name():
@@ -186,4 +191,5 @@ def test_a_variant_without_eq17_or_eq18_is_its_buffer_for_other_algorithms(algo)
 
 
 def test_needs_sac_is_whether_eq17_or_eq18_is_on():
-    assert {name for name, variant in VARIANTS.items() if not variant.needs_sac} == {"fer-window", "fer-window-narrow"}
+    window_only = {"fer-window", "fer-window-narrow", "fer-mix50", "fer-mix25"}
+    assert {name for name, variant in VARIANTS.items() if not variant.needs_sac} == window_only

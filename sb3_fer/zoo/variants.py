@@ -102,6 +102,23 @@ VARIANTS.update(
 )
 
 
+# Issue #37's repair candidates for TD3-FER (RESULTS 8.5), named before any of their runs: the window
+# keeps beta1 (the entry's) and a share of each batch is drawn uniformly over all rows, since the critic
+# probe (RESULTS 8.4) found FER's critic drifting on the rows its window leaves out. They need nothing
+# only SAC has, so TD3, DDPG and DQN take them too.
+VARIANTS.update(
+    {
+        f"fer-mix{round(100 * share)}": Variant(
+            "fer",
+            f"repair candidate: the window alone, with {share:.0%} of each batch uniform over all rows",
+            {"d_kl_mid": None, "uniform_share": share},
+            _sac(kl_coef=0.0),
+        )
+        for share in (0.5, 0.25)
+    }
+)
+
+
 def variant_kwargs(name: str) -> dict[str, Any]:
     """Keyword arguments that make ``sb3_fer.SAC(policy, env, **variant_kwargs(name))`` the variant ``name``.
 
