@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import importlib.util
 import math
+from pathlib import Path
+from types import ModuleType
 
 import gymnasium as gym
 import numpy as np
@@ -64,3 +67,15 @@ def chi_square_pvalue(observed_ages: np.ndarray, pmf: np.ndarray, min_expected: 
     if len(pooled_exp) < 2:
         return 1.0 if math.isclose(sum(pooled_obs), n_draws) else 0.0
     return float(stats.chisquare(pooled_obs, pooled_exp).pvalue)
+
+
+BENCHMARKS = Path(__file__).parent.parent / "benchmarks"
+
+
+def load_benchmark_script(name: str) -> ModuleType:
+    """``benchmarks/<name>.py`` as a module (the folder is not a package), without running its ``main``."""
+    spec = importlib.util.spec_from_file_location(name, BENCHMARKS / f"{name}.py")
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module

@@ -1,20 +1,15 @@
 """benchmarks/critic_probe_reading.py: per-run means and the pre-registered verdicts, on a directory written by hand."""
 
-import importlib.util
 import json
-from pathlib import Path
 
 import pytest
 
-SCRIPT = Path(__file__).parent.parent / "benchmarks" / "critic_probe_reading.py"
+from tests.helpers import load_benchmark_script
 
 
 @pytest.fixture(scope="module")
 def reading():
-    spec = importlib.util.spec_from_file_location("critic_probe_reading", SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_benchmark_script("critic_probe_reading")
 
 
 def write_runs(directory, values):

@@ -1,19 +1,10 @@
 """benchmarks/plot_tuning.py: the trials table and the beta1 figure of a study, on a study made by hand."""
 
 import csv
-import importlib.util
-from pathlib import Path
 
 import optuna
 
-SCRIPT = Path(__file__).parent.parent / "benchmarks" / "plot_tuning.py"
-
-
-def load_script():
-    spec = importlib.util.spec_from_file_location("plot_tuning", SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+from tests.helpers import load_benchmark_script
 
 
 def test_complete_pruned_and_failed_trials_are_counted_and_tabled(tmp_path, capsys):
@@ -27,7 +18,7 @@ def test_complete_pruned_and_failed_trials_are_counted_and_tabled(tmp_path, caps
             study.tell(trial, value)
         else:
             study.tell(trial, state=getattr(optuna.trial.TrialState, state.upper()))
-    assert load_script().main([str(tmp_path), "--study-name", "s"]) == 0
+    assert load_benchmark_script("plot_tuning").main([str(tmp_path), "--study-name", "s"]) == 0
     assert "2 complete, 1 pruned, 1 fail, 0 running" in capsys.readouterr().out
     with open(tmp_path / "trials.csv", newline="") as stream:
         rows = list(csv.DictReader(stream))
