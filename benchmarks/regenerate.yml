@@ -331,6 +331,13 @@ benchmarks/results/walker2d-sac-100k-seeds34/report-5seeds:
 - --finished-only
 - -o
 - benchmarks/results/walker2d-sac-100k-seeds34/report-5seeds
+# RESULTS 9.2 (follow-up)
+benchmarks/results/walker2d-sac-100k-sb3defaults/report:
+- report
+- benchmarks/results/walker2d-sac-100k-sb3defaults
+- --finished-only
+- -o
+- benchmarks/results/walker2d-sac-100k-sb3defaults/report
 # RESULTS 9.4
 benchmarks/results/lunarlander-dqn-relatives-100k/report:
 - report
