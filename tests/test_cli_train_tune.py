@@ -215,6 +215,20 @@ def test_pruner_stops_a_trial_through_the_evaluation_callback():
     assert trial.user_attrs == {SEED_ATTR: 0, DIGEST_ATTR: settings.digest()}
 
 
+def test_the_last_evaluation_is_reported_but_never_pruned():
+    # A pruner that would stop the trial only at the run's last evaluation (step 300): the trial's
+    # cost is spent by then, so it completes with that evaluation as its value.
+    base = resolve_config("sac", "Pendulum-v1", buffer="fer", params=[*TINY[1:], "kl_coef:1.0"], n_timesteps=300)
+    settings = TuneSettings("sac", "Pendulum-v1", base, search_space("sac", True), n_evaluations=3, eval_episodes=1)
+    pruner = optuna.pruners.ThresholdPruner(lower=1e9, n_warmup_steps=250)
+    study = optuna.create_study(direction="maximize", pruner=pruner)
+    study.optimize(make_objective(settings, seed=0, device="cpu"), n_trials=1)
+    trial = study.trials[0]
+    assert trial.state == optuna.trial.TrialState.COMPLETE
+    assert list(trial.intermediate_values) == [100, 200, 300]
+    assert trial.value == trial.intermediate_values[300]
+
+
 def two_workers(storage_args, log_folder, study_name):
     """Two ``tune`` processes started together on one storage, 2 trials each."""
     common = [*TUNE, "--n-trials", "2", "-f", str(log_folder), "--study-name", study_name, *storage_args, *TINY]

@@ -3,7 +3,9 @@
 As rl_zoo3's ``TrialEvalCallback`` and ``ExperimentManager.objective``: the objective trains the
 study's entry (``TuneSettings.config``) with one draw of its search space for ``n_timesteps`` steps
 and returns the mean evaluation return at the end; every one of the ``n_evaluations`` evaluations is
-reported to the trial, and the pruner may stop it there.
+reported to the trial, and the pruner may stop it at any but the last. Unlike rl_zoo3, the last one
+is not put to the pruner: the trial's cost is spent by then, and pruning it would only throw its
+value away (two of the 16 trials of RESULTS 8.7's study were lost that way).
 """
 
 from __future__ import annotations
@@ -25,19 +27,23 @@ class TrialEvalCallback(EvalCallback):
     ----------
     trial : optuna.Trial
         Gets ``report(mean_return, num_timesteps)`` after each evaluation.
+    final_step : int or None
+        The run's last step: an evaluation there is reported but not put to the pruner. None: every
+        evaluation is (rl_zoo3's callback).
     *eval_args, **eval_kwargs
         ``EvalCallback``'s (the evaluation env, ``n_eval_episodes``, ``eval_freq``, ...).
     """
 
-    def __init__(self, trial: optuna.Trial, *eval_args: Any, **eval_kwargs: Any) -> None:
+    def __init__(self, trial: optuna.Trial, *eval_args: Any, final_step: int | None = None, **eval_kwargs: Any) -> None:
         super().__init__(*eval_args, **eval_kwargs)
-        self.trial, self.is_pruned = trial, False
+        self.trial, self.final_step, self.is_pruned = trial, final_step, False
 
     def _on_step(self) -> bool:
         keep_going = super()._on_step()
         if self.n_calls % self.eval_freq == 0:
             self.trial.report(self.last_mean_reward, self.num_timesteps)
-            self.is_pruned = self.trial.should_prune()
+            at_end = self.final_step is not None and self.num_timesteps >= self.final_step
+            self.is_pruned = not at_end and self.trial.should_prune()
         return keep_going and not self.is_pruned
 
 
@@ -82,6 +88,7 @@ def make_objective(
             training.eval_env,
             n_eval_episodes=settings.eval_episodes,
             eval_freq=settings.eval_freq,
+            final_step=settings.n_timesteps,
             deterministic=True,
             verbose=0,
         )
