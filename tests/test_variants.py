@@ -28,6 +28,7 @@ EXPECTED = {
     "fer-weak-kl": (0.1, 5.0, 1.0, 1 / 3),
     "fer-mix50": (0.0, 5.0, None, 1 / 3),
     "fer-mix25": (0.0, 5.0, None, 1 / 3),
+    "fer-tuned": (0.0, 5.0, None, 0.19),
 }
 UNIFORM_SHARE = {"fer-mix50": 0.5, "fer-mix25": 0.25}
 # And the repair options of the candidates: (window_kl, kl_form, kl_scale).
@@ -191,5 +192,5 @@ def test_a_variant_without_eq17_or_eq18_is_its_buffer_for_other_algorithms(algo)
 
 
 def test_needs_sac_is_whether_eq17_or_eq18_is_on():
-    window_only = {"fer-window", "fer-window-narrow", "fer-mix50", "fer-mix25"}
+    window_only = {"fer-window", "fer-window-narrow", "fer-mix50", "fer-mix25", "fer-tuned"}
     assert {name for name, variant in VARIANTS.items() if not variant.needs_sac} == window_only

@@ -118,6 +118,16 @@ VARIANTS.update(
     }
 )
 
+# The third, fer-tuned: the window with the beta1 of the best complete trial (0.187) of item 4's study
+# (TD3 on HalfCheetah-v5, RESULTS 8.7), rounded to 2 significant digits, as RESULTS 8.5 fixed before
+# the study ran.
+VARIANTS["fer-tuned"] = Variant(
+    "fer",
+    "repair candidate: the window alone, beta1 0.19 (tuned for TD3 on HalfCheetah-v5)",
+    {"d_kl_mid": None, "beta1": 0.19},
+    _sac(kl_coef=0.0),
+)
+
 
 def variant_kwargs(name: str) -> dict[str, Any]:
     """Keyword arguments that make ``sb3_fer.SAC(policy, env, **variant_kwargs(name))`` the variant ``name``.
