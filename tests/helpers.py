@@ -79,3 +79,17 @@ def load_benchmark_script(name: str) -> ModuleType:
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
+
+
+def write_finished_runs(directory: Path, curves: dict, steps: tuple[int, ...], algo: str = "td3") -> None:
+    """A results directory by hand: ``curves[(env, buffer, seed)]`` = returns at ``steps``, each run finished
+    (its ``runs/<run>.json`` written, recording no settings)."""
+    import json
+
+    (directory / "runs").mkdir(parents=True)
+    lines = ["env,algo,buffer,seed,step,return,wall"]
+    for (env, buffer, seed), returns in curves.items():
+        run = f"{env}__{algo}__{buffer}__seed{seed}"
+        (directory / "runs" / f"{run}.json").write_text(json.dumps({"run_id": run}))
+        lines += [f"{env},{algo},{buffer},{seed},{step},{ret},1.0" for step, ret in zip(steps, returns)]
+    (directory / "results.csv").write_text("\n".join(lines) + "\n")

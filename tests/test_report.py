@@ -82,6 +82,19 @@ def test_final_auc_and_threshold_match_closed_form(report):
         assert (fer["speed_up"], fer["speed_up_relation"]) == (2.0, "=")
 
 
+def test_versus_baseline_joins_pairs_won_and_the_auc_ratio(report):
+    table = report.versus_baseline()
+    assert set(table["method"]) == {"sac/fer"}  # the baseline is not compared with itself
+    for env, (plateau, delta, offsets) in ENVS.items():
+        fer = row(table, env=env, method="sac/fer")
+        # FER's finals plateau + offsets against 0.9 plateau + offsets: pairs counted by hand.
+        finals = plateau + np.array(offsets) * delta, 0.9 * plateau + np.array(offsets) * delta
+        won = sum((a > b) + 0.5 * (a == b) for a, b in itertools.product(*finals))
+        assert (fer["pairs_won"], fer["pairs"]) == (won, 25)
+        assert fer["auc_ratio"] == pytest.approx((0.8 * plateau) / (0.6 * 0.9 * plateau))
+        assert fer["baseline_auc"] == pytest.approx(0.6 * 0.9 * plateau)
+
+
 def test_aggregates_match_independent_numpy(report):
     scores = {}
     for env, (plateau, delta, offsets) in ENVS.items():

@@ -81,6 +81,19 @@ class Report:
     files: list[Path] = field(default_factory=list)
     """Every file :func:`sb3_fer.benchmark.writer.write_report` wrote, in the order written (none before)."""
 
+    def versus_baseline(self) -> pd.DataFrame:
+        """Per (env, method) but the baselines: ``pairs_won`` of ``pairs`` (final return) and ``auc_ratio``, the
+        method's mean AUC (``auc``) over its algo's baseline's (``baseline_auc``), as pre-registered readings use."""
+        columns = ["env", "method", "pairs_won", "pairs", "auc", "baseline_auc", "auc_ratio"]
+        if self.pairwise.empty or self.efficiency.empty:
+            return pd.DataFrame(columns=columns)
+        auc = self.efficiency.set_index(["env", "method"])["auc"]
+        table = self.pairwise.copy()
+        table["auc"] = [auc.get(key, math.nan) for key in zip(table["env"], table["method"])]
+        table["baseline_auc"] = [auc.get(key, math.nan) for key in zip(table["env"], table["baseline"])]
+        table["auc_ratio"] = table["auc"] / table["baseline_auc"]
+        return table[columns].reset_index(drop=True)
+
 
 def method_order(methods: Sequence[str], baseline: str) -> list[str]:
     """Distinct methods sorted by algo, the baseline buffer first within each algo, then by buffer."""
