@@ -20,7 +20,6 @@ which runs are missing and exits 1. Prints markdown.
 from __future__ import annotations
 
 import argparse
-import itertools
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -29,17 +28,11 @@ import pandas as pd
 
 from sb3_fer.benchmark.report import build_report
 from sb3_fer.benchmark.report_config import ReportConfig
-from sb3_fer.benchmark.results import method_settings
-from sb3_fer.benchmark.schema import ResultsError, load_results
+from sb3_fer.benchmark.results import load_design
+from sb3_fer.benchmark.schema import ResultsError
 
 CANDIDATES = ("fer-mix25", "fer-mix50", "fer-tuned")  # RESULTS 8.5's tie order: the smaller change first
 ENVS = ("HalfCheetah-v5", "Hopper-v5")
-
-
-def missing_runs(results: pd.DataFrame, buffers: Sequence[str], envs: Sequence[str], seeds: Sequence[int]) -> list[str]:
-    """``env buffer seed N`` for every (env, buffer, seed) of the design without finished rows."""
-    have = set(results[["env", "buffer", "seed"]].drop_duplicates().itertuples(index=False, name=None))
-    return [f"{e} {b} seed {s}" for e, b, s in itertools.product(envs, buffers, seeds) if (e, b, s) not in have]
 
 
 def readings(results: pd.DataFrame, algo: str, baseline: str, candidates: Sequence[str]) -> pd.DataFrame:
@@ -80,20 +73,9 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     buffers = [args.baseline, *args.candidates]
     try:
-        results, _ = load_results(args.dirs, finished_only=True)
-        method_settings(args.dirs, buffers, check=True)  # one method's runs made with other settings: refused
+        results = load_design(args.dirs, args.algo, buffers, args.envs, args.seeds)
     except ResultsError as error:
-        print(f"candidate_choice: {error}", file=sys.stderr)
-        return 2
-    results = results[
-        (results["algo"] == args.algo)
-        & results["buffer"].isin(buffers)
-        & results["env"].isin(args.envs)
-        & results["seed"].isin(args.seeds)
-    ].reset_index(drop=True)
-    missing = missing_runs(results, buffers, args.envs, args.seeds)
-    if missing:
-        print(f"not read yet: {len(missing)} runs unfinished: {'; '.join(missing)}", file=sys.stderr)
+        print(f"not read: {error}", file=sys.stderr)
         return 1
     table = readings(results, args.algo, args.baseline, args.candidates)
     verdicts, chosen = choose(table, args.candidates, args.min_pairs)

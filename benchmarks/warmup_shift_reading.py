@@ -31,27 +31,10 @@ import numpy as np
 
 from sb3_fer.benchmark.report import Report, build_report
 from sb3_fer.benchmark.report_config import ReportConfig
-from sb3_fer.benchmark.results import method_settings
-from sb3_fer.benchmark.schema import ResultsError, load_results
+from sb3_fer.benchmark.results import load_design
+from sb3_fer.benchmark.schema import ResultsError
 
 SHIFT = 0.2
-
-
-def load(dirs: Sequence[Path], algo: str, buffers: Sequence[str], envs: Sequence[str], seeds: Sequence[int]) -> Report:
-    """The report of one setting's finished runs of the design; ResultsError names a missing run."""
-    results, _ = load_results(dirs, finished_only=True)
-    method_settings(dirs, buffers, check=True)
-    results = results[
-        (results["algo"] == algo)
-        & results["buffer"].isin(buffers)
-        & results["env"].isin(envs)
-        & results["seed"].isin(seeds)
-    ].reset_index(drop=True)
-    have = set(results[["env", "buffer", "seed"]].drop_duplicates().itertuples(index=False, name=None))
-    missing = [f"{e} {b} seed {s}" for e, b, s in itertools.product(envs, buffers, seeds) if (e, b, s) not in have]
-    if missing:
-        raise ResultsError(f"{', '.join(map(str, dirs))}: {len(missing)} runs unfinished: {'; '.join(missing)}")
-    return build_report(results, ReportConfig(baseline=buffers[0]))
 
 
 def shift(pairs_long: float, pairs_short: float, ratio_long: float, ratio_short: float) -> str:
@@ -94,9 +77,14 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     buffers = [args.baseline, args.method]
     try:
-        short, long = (load(dirs, args.algo, buffers, args.envs, args.seeds) for dirs in (args.short, args.long))
+        short, long = (
+            build_report(
+                load_design(dirs, args.algo, buffers, args.envs, args.seeds), ReportConfig(baseline=args.baseline)
+            )
+            for dirs in (args.short, args.long)
+        )
     except ResultsError as error:
-        print(f"warmup_shift_reading: {error}", file=sys.stderr)
+        print(f"not read: {error}", file=sys.stderr)
         return 1
     method = f"{args.algo}/{args.method}"
     tables = [r.versus_baseline().set_index(["env", "method"]) for r in (long, short)]

@@ -66,4 +66,4 @@ def test_unfinished_runs_are_named_and_nothing_is_chosen(tmp_path, choice, capsy
     assert choice.main([str(tmp_path), "--envs", "A"]) == 1
     captured = capsys.readouterr()
     assert "chosen" not in captured.out
-    assert "1 runs unfinished: A fer-tuned seed 2" in captured.err
+    assert "1 td3 runs unfinished: A fer-tuned seed 2" in captured.err

@@ -536,3 +536,22 @@ def test_cli_lists_every_file_it_writes(tmp_path, capsys):
     assert "diagnostics_EnvA-v0.png" in written and "curves_EnvB-v0.png" in written
     prefix, names = line.split(": ", 1)
     assert prefix == f"wrote {len(written)} files into {out}" and sorted(names.split(", ")) == written
+
+
+def test_load_design_keeps_the_design_and_names_every_missing_run(tmp_path):
+    from sb3_fer.benchmark.results import load_design
+    from tests.helpers import write_finished_runs
+
+    steps = (0, 1000)
+    curves = {
+        (env, buffer, seed): (0.0, 1.0) for env in ("A", "B") for buffer in ("uniform", "fer") for seed in (0, 1, 2)
+    }
+    del curves[("B", "fer", 1)]
+    write_finished_runs(tmp_path / "td3", curves, steps)
+    write_finished_runs(tmp_path / "sac", {("A", "uniform", 0): (5.0, 5.0)}, steps, algo="sac")
+    dirs = [tmp_path / "td3", tmp_path / "sac"]
+    kept = load_design(dirs, "td3", ["uniform", "fer"], ["A"], [0, 2])
+    assert set(kept[["algo", "env", "seed"]].itertuples(index=False, name=None)) == {("td3", "A", 0), ("td3", "A", 2)}
+    assert len(kept) == 2 * 2 * len(steps)
+    with pytest.raises(schema.ResultsError, match=r"3 td3 runs unfinished: B fer seed 1; B per seed 0; B per seed 1$"):
+        load_design(dirs, "td3", ["fer", "per"], ["B"], [0, 1])

@@ -69,4 +69,4 @@ def test_unfinished_runs_are_named(tmp_path, reading, capsys):
     del runs[("B", "fer", 1)]
     write_finished_runs(tmp_path / "short", runs, STEPS)
     assert reading.main(["--short", str(tmp_path / "short"), "--long", str(tmp_path / "long"), "--envs", "A", "B"]) == 1
-    assert "1 runs unfinished: B fer seed 1" in capsys.readouterr().err
+    assert "1 td3 runs unfinished: B fer seed 1" in capsys.readouterr().err

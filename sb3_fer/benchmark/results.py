@@ -7,6 +7,7 @@ The CSV files themselves are read by :func:`sb3_fer.benchmark.schema.load_result
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -14,7 +15,7 @@ from typing import TYPE_CHECKING
 
 from sb3_fer.benchmark.provenance import recorded_settings, records_settings
 from sb3_fer.benchmark.results_dir import ResultsDir
-from sb3_fer.benchmark.schema import RUN_KEY, ResultsError, RunLabels, summary_learning_starts
+from sb3_fer.benchmark.schema import RUN_KEY, ResultsError, RunLabels, load_results, summary_learning_starts
 from sb3_fer.settings import differences as setting_differences
 
 if TYPE_CHECKING:
@@ -207,3 +208,33 @@ def untrained_warnings(
             "policies' (--finished-only leaves out runs in progress)"
         )
     return warnings
+
+
+def load_design(
+    directories: Sequence[str | Path], algo: str, buffers: Sequence[str], envs: Sequence[str], seeds: Sequence[int]
+) -> pd.DataFrame:
+    """The finished runs of one design, every (env, buffer, seed) of it, for a reading that needs them all.
+
+    Reads the directories' finished runs (:func:`~sb3_fer.benchmark.schema.load_results`), refuses runs of one
+    method made with different settings (:func:`method_settings`), and keeps ``algo``'s rows of the design.
+
+    Raises
+    ------
+    ResultsError
+        Runs of one method differ in their settings, or some (env, buffer, seed) of the design has no finished
+        run; the message names every missing one, so that a reading is never made of part of its design.
+    """
+    results, _ = load_results(directories, finished_only=True)
+    method_settings(directories, buffers, check=True)
+    results = results[
+        (results["algo"] == algo)
+        & results["buffer"].isin(buffers)
+        & results["env"].isin(envs)
+        & results["seed"].isin(seeds)
+    ].reset_index(drop=True)
+    have = set(results[["env", "buffer", "seed"]].drop_duplicates().itertuples(index=False, name=None))
+    missing = [f"{e} {b} seed {s}" for e, b, s in itertools.product(envs, buffers, seeds) if (e, b, s) not in have]
+    if missing:
+        where = ", ".join(map(str, directories))
+        raise ResultsError(f"{where}: {len(missing)} {algo} runs unfinished: {'; '.join(missing)}")
+    return results
