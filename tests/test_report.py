@@ -350,6 +350,7 @@ def test_cli_end_to_end(tmp_path):
         ("bad_row", [], "malformed data row 1"),
         ("good", ["--threshold", "EnvC-v0=3"], "unknown env 'EnvC-v0'"),
         ("good", ["--normalize", "EnvA-v0=5"], "ENV=LOW:HIGH"),
+        ("good", ["--max-step", "0"], "--max-step must be a positive env step, got 0"),
     ],
 )
 def test_cli_user_errors_are_one_line(tmp_path, capsys, setup, extra, message):
@@ -555,3 +556,18 @@ def test_load_design_keeps_the_design_and_names_every_missing_run(tmp_path):
     assert len(kept) == 2 * 2 * len(steps)
     with pytest.raises(schema.ResultsError, match=r"3 td3 runs unfinished: B fer seed 1; B per seed 0; B per seed 1$"):
         load_design(dirs, "td3", ["fer", "per"], ["B"], [0, 1])
+
+
+def test_max_step_reports_the_runs_as_they_stood_at_that_budget(tmp_path):
+    bench = write(tmp_path / "bench", synthetic())
+    markdown, report = write_report([bench], tmp_path / "out", ReportConfig(**FAST), max_step=4000)
+    assert "evaluations up to step 4000 only (--max-step)" in markdown
+    assert set(report.runs["last_step"]) == {4000}
+    for env, (plateau, delta, offsets) in ENVS.items():
+        runs = report.runs[report.runs["env"] == env].set_index(["method", "seed"]).sort_index()
+        offsets = np.array(offsets) * delta
+        # Final = mean of the evaluations at 2000, 3000, 4000 of each ramp.
+        np.testing.assert_allclose(runs.loc["sac/fer", "final"], plateau * (0.5 + 0.75 + 1) / 3 + offsets)
+        np.testing.assert_allclose(runs.loc["sac/uniform", "final"], 0.9 * plateau * (0.25 + 0.375 + 0.5) / 3 + offsets)
+    with pytest.raises(schema.ResultsError, match="--max-step 5: no evaluation at or before that step"):
+        write_report([write(tmp_path / "late", synthetic(steps=STEPS[1:]))], tmp_path / "out2", max_step=5)

@@ -28,6 +28,7 @@ def write_report(
     allow_mixed_settings: bool = False,
     buffers: Sequence[str] | None = None,
     finished_only: bool = False,
+    max_step: int | None = None,
 ) -> tuple[str, Report]:
     """Load, compute, and write ``summary.md``, the PNGs and CSV tables into ``out_dir``.
 
@@ -45,6 +46,9 @@ def write_report(
         Report only these buffers (or variants); default all.
     finished_only : bool
         Leave out runs still in progress (no ``runs/<run>.json`` yet).
+    max_step : int, optional
+        Report the evaluations (and training diagnostics) at steps up to ``max_step`` only: the runs as
+        they stood at that budget (a 300k grid read at 100k).
 
     Returns
     -------
@@ -52,6 +56,11 @@ def write_report(
         The markdown summary and the computed report, with the files written in ``Report.files``.
     """
     results, notes = load_results(directories, finished_only)
+    if max_step is not None:
+        if not (results["step"] <= max_step).any():
+            raise ResultsError(f"--max-step {max_step}: no evaluation at or before that step")
+        results = results[results["step"] <= max_step].reset_index(drop=True)
+        notes.append(f"evaluations up to step {max_step} only (--max-step)")
     if buffers is not None:
         missing = sorted(set(buffers) - set(results["buffer"]))
         if missing:
@@ -80,6 +89,8 @@ def write_report(
         report.files.append(out_dir / name)
     markdown = render_markdown(report, figures, settings)
     diagnostics = load_diagnostics(directories)
+    if max_step is not None and not diagnostics.empty:
+        diagnostics = diagnostics[diagnostics["step"] <= max_step]
     methods = method_order(report.results["method"], report.config.baseline)
     diagnostic_figures = plot_diagnostics(report.results, diagnostics, methods, out_dir)
     report.files.extend(diagnostic_figures.values())

@@ -56,6 +56,12 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         "--finished-only", action="store_true", help="leave out runs still in progress (no runs/<run>.json yet)"
     )
     parser.add_argument(
+        "--max-step",
+        type=int,
+        metavar="STEP",
+        help="report the evaluations up to env step STEP only: the runs as they stood at that budget",
+    )
+    parser.add_argument(
         "--allow-mixed-settings",
         action="store_true",
         help="merge runs of one method made with different settings (default: refuse, naming them)",
@@ -120,13 +126,21 @@ def run(args: argparse.Namespace) -> int:
         seed=args.seed,
     )
     check_output_dir("-o/--output", args.output)
+    if args.max_step is not None and args.max_step < 1:
+        raise UserError(f"--max-step must be a positive env step, got {args.max_step}")
     try:
         check_result_dirs(args.dirs)
         # Only now: pandas, scipy and matplotlib (seconds), which a mistake in the flags must not wait for.
         from sb3_fer.benchmark.writer import write_report
 
         markdown, report = write_report(
-            args.dirs, args.output, config, args.allow_mixed_settings, args.buffers, args.finished_only
+            args.dirs,
+            args.output,
+            config,
+            args.allow_mixed_settings,
+            args.buffers,
+            args.finished_only,
+            args.max_step,
         )
     except ResultsError as error:
         raise UserError(str(error)) from None
