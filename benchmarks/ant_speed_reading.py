@@ -9,11 +9,12 @@
   them (fewer steps wins; a seed that never reaches T1 is later than any that does, two that never do
   tie), in 8.2's words: 9 of 9 "beats", 7-8 "ahead, not shown", 3-6 "level", 1-2 "behind, not
   shown", 0 "loses". The same against PER.
-- Secondary: seed pairs won on the final return and the AUC ratio, FER against uniform and PER, PER
-  against uniform.
+- Secondary: seed pairs won on the final return and on the mean return over training (each run's AUC), in
+  the same words, FER against uniform and PER, PER against uniform; and the ratio of the mean AUCs.
 
-``--max-step 100000`` reads the same runs as they stood at 100k. Read only once all 9 runs have
-finished (or reached ``--max-step``); before that it names the missing runs and exits 1.
+T1 is used as printed, to 1 decimal, so that ``sb3-fer report --threshold Ant-v5=T1`` (the committed
+record) times the same threshold. ``--max-step 100000`` reads the same runs as they stood at 100k. Read
+only once all 9 runs have finished; before that it names the missing runs and exits 1.
 
     python benchmarks/ant_speed_reading.py benchmarks/results/ant-td3-300k [--max-step 100000]
 """
@@ -39,19 +40,19 @@ PAIRS = (("fer", "uniform"), ("per", "uniform"), ("fer", "per"))  # (method, bas
 
 
 def pair_words(won: float, pairs: int) -> str:
-    """8.2's words for ``won`` of ``pairs`` seed pairs (with 9: 9, 7-8, 3-6, 1-2, 0)."""
+    """8.2's words for ``won`` of ``pairs`` seed pairs (with 9: 9, 7-8.5, 3-6.5, 0.5-2.5, 0; RESULTS' table)."""
     if won == pairs:
         return "beats"
     if won == 0:
         return "loses"
     if won >= 7 / 9 * pairs:
         return "ahead, not shown"
-    return "behind, not shown" if won <= 2 / 9 * pairs else "level"
+    return "behind, not shown" if won < 3 / 9 * pairs else "level"
 
 
 def speed_verdict(point: float, low: float, high: float) -> str:
     if math.isnan(low) or math.isnan(high):
-        return "no verdict (neither reached the threshold)"
+        return "not read: neither curve reaches it (8.2 has no word for that)"
     if low > 1:
         return "the 2.5x is reproduced" if point >= 2 else "faster, less than the paper's"
     return "slower" if high < 1 else "no speed-up shown"
@@ -109,31 +110,47 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--max-step", type=int, help="read the runs as they stood at this step")
     parser.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2])
     args = parser.parse_args(argv)
+    if args.max_step is not None and args.max_step < 1:
+        print(f"--max-step must be a positive env step, got {args.max_step}", file=sys.stderr)
+        return 2
     try:
         results = load_design(args.dirs, ALGO, BUFFERS, [ENV], args.seeds)
+        if args.max_step is not None:
+            results = results[results["step"] <= args.max_step].reset_index(drop=True)
+        untrained = results.loc[results["step"] == 0, "return"]
+        if len(untrained) != len(BUFFERS) * len(args.seeds):
+            raise ResultsError(f"{len(untrained)} step-0 evaluations, not one per run: no untrained score U")
+        t1 = round(1.5 * float(untrained.mean()), 1)
+        t2 = float(build_report(results).efficiency["threshold"].iloc[0])  # the report's default: 80% of the best
+        last = int(results["step"].max())
+        print(f"{ENV}, steps 0-{last}: U = {untrained.mean():.1f}, T1 = 1.5 U = {t1:.1f}, T2 = {t2:.1f}")
+        print(f"(the record: sb3-fer report DIR --finished-only --threshold {ENV}={t1:.1f} ...)\n")
+        reports = speed_table(results, t1, "T1")
+        if t2 > t1:
+            speed_table(results, t2, "T2")
+        else:
+            print("T2 is not above T1: not read (8.2)\n")
+        tables = {b: r.versus_baseline([f"{ALGO}/{m}" for m in BUFFERS if m != b], [ENV]) for b, r in reports.items()}
     except ResultsError as error:
         print(f"not read: {error}", file=sys.stderr)
         return 1
-    if args.max_step is not None:
-        results = results[results["step"] <= args.max_step].reset_index(drop=True)
-    untrained = float(results.loc[results["step"] == 0, "return"].mean())
-    t1 = 1.5 * untrained
-    t2 = float(build_report(results).efficiency["threshold"].iloc[0])  # the report's default: 80% of the best
-    last = int(results["step"].max())
-    print(f"{ENV}, steps 0-{last}: U = {untrained:.1f}, T1 = 1.5 U = {t1:.1f}, T2 = {t2:.1f}\n")
-    reports = speed_table(results, t1, "T1")
-    if t2 > t1:
-        speed_table(results, t2, "T2")
-    else:
-        print("T2 is not above T1: not read (8.2)\n")
-    print("| method | against | pairs won on the final return | words | AUC ratio |")
-    print("|---|---|---|---|---|")
-    tables = {base: report.versus_baseline().set_index(["env", "method"]) for base, report in reports.items()}
+    for warning in reports["uniform"].warnings:
+        print(f"warning: {warning}", file=sys.stderr)
+    runs = reports["uniform"].runs.set_index(["buffer", "seed"])
+    columns = "pairs won on the final return | words | on the mean return over training | words | AUC ratio"
+    print(f"| method | against | {columns} |")
+    print("|---|---|---|---|---|---|---|")
     for method, base in PAIRS:
-        row = tables[base].loc[(ENV, f"{ALGO}/{method}")]
+        row = tables[base].set_index(["env", "method"]).loc[(ENV, f"{ALGO}/{method}")]
         won, pairs = float(row["pairs_won"]), int(row["pairs"])
-        print(f"| {method} | {base} | {won:g} of {pairs} | {pair_words(won, pairs)} | {row['auc_ratio']:.2f} |")
-    finals = reports["uniform"].runs.set_index(["buffer", "seed"])["final"]
+        auc_won = steps_pairs(  # more AUC wins: the same count as fewer steps, on negated AUCs
+            dict(enumerate(-runs.loc[method, "auc"])), dict(enumerate(-runs.loc[base, "auc"]))
+        )
+        print(
+            f"| {method} | {base} | {won:g} of {pairs} | {pair_words(won, pairs)} "
+            f"| {auc_won:g} of {pairs} | {pair_words(auc_won, pairs)} | {row['auc_ratio']:.2f} |"
+        )
+    finals = runs["final"]
     print("\nfinal return per seed: " + "; ".join(f"{b} {', '.join(f'{v:.1f}' for v in finals[b])}" for b in BUFFERS))
     return 0
 

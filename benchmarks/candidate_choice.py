@@ -26,7 +26,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from sb3_fer.benchmark.report import build_report
+from sb3_fer.benchmark.report import Report, build_report
 from sb3_fer.benchmark.report_config import ReportConfig
 from sb3_fer.benchmark.results import load_design
 from sb3_fer.benchmark.schema import ResultsError
@@ -35,13 +35,14 @@ CANDIDATES = ("fer-mix25", "fer-mix50", "fer-tuned")  # RESULTS 8.5's tie order:
 ENVS = ("HalfCheetah-v5", "Hopper-v5")
 
 
-def readings(results: pd.DataFrame, algo: str, baseline: str, candidates: Sequence[str]) -> pd.DataFrame:
-    """One row per (candidate, env): ``pairs_won``, ``pairs``, ``auc``, ``baseline_auc``, ``auc_ratio``."""
-    table = build_report(results, ReportConfig(baseline=baseline)).versus_baseline()
+def readings(report: Report, algo: str, candidates: Sequence[str], envs: Sequence[str]) -> pd.DataFrame:
+    """One row per (candidate, env), in ``candidates``' order: ``pairs_won``, ``pairs``, ``auc``,
+    ``baseline_auc``, ``auc_ratio``; ResultsError where one of them cannot be read."""
+    table = report.versus_baseline([f"{algo}/{name}" for name in candidates], envs)
     table = table.assign(candidate=table["method"].str.removeprefix(f"{algo}/"))
-    order = {name: i for i, name in enumerate(candidates)}  # the rows follow --candidates
-    table = table[table["candidate"].isin(order)].assign(order=table["candidate"].map(order))
-    table = table.sort_values(["order", "env"]).drop(columns="order")
+    order = {name: i for i, name in enumerate(candidates)}
+    table = table[table["candidate"].isin(order) & table["env"].isin(envs)]
+    table = table.assign(order=table["candidate"].map(order)).sort_values(["order", "env"]).drop(columns="order")
     return table.reset_index(drop=True)
 
 
@@ -58,7 +59,7 @@ def choose(table: pd.DataFrame, candidates: Sequence[str], min_pairs: float) -> 
     if eligible.empty:
         return verdicts, None
     rounded = eligible["mean_auc_ratio"].round(2)
-    return verdicts, str(rounded[rounded == rounded.max()].index[0])  # reindexed: tie order kept
+    return verdicts, str(rounded[rounded == rounded.max()].index[0])  # the first in tie order
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -71,13 +72,21 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2])
     parser.add_argument("--min-pairs", type=float, default=3, help="pairs won against the baseline, on every env")
     args = parser.parse_args(argv)
-    buffers = [args.baseline, *args.candidates]
+    if args.baseline in args.candidates or len(set(args.candidates)) < len(args.candidates):
+        print(
+            f"--candidates {' '.join(args.candidates)}: each once, and not the baseline {args.baseline!r}",
+            file=sys.stderr,
+        )
+        return 2
     try:
-        results = load_design(args.dirs, args.algo, buffers, args.envs, args.seeds)
+        results = load_design(args.dirs, args.algo, [args.baseline, *args.candidates], args.envs, args.seeds)
+        report = build_report(results, ReportConfig(baseline=args.baseline))
+        table = readings(report, args.algo, args.candidates, args.envs)
     except ResultsError as error:
         print(f"not read: {error}", file=sys.stderr)
         return 1
-    table = readings(results, args.algo, args.baseline, args.candidates)
+    for warning in report.warnings:
+        print(f"warning: {warning}", file=sys.stderr)
     verdicts, chosen = choose(table, args.candidates, args.min_pairs)
     print(f"| candidate | env | pairs won of n m against {args.baseline} | mean AUC | {args.baseline}'s | ratio |")
     print("|---|---|---|---|---|---|")

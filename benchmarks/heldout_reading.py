@@ -44,8 +44,12 @@ def main(argv: list[str] | None = None) -> int:
         for algo in dirs:
             envs = [env for check_algo, env, _ in CHECKS if check_algo == algo]
             buffers = [BASELINE, DEFAULTS[algo], args.candidate]
-            results = load_design(dirs[algo], algo, buffers, envs, args.seeds)
-            tables[algo] = build_report(results, ReportConfig(baseline=BASELINE)).versus_baseline()
+            report = build_report(
+                load_design(dirs[algo], algo, buffers, envs, args.seeds), ReportConfig(baseline=BASELINE)
+            )
+            tables[algo] = report.versus_baseline([f"{algo}/{b}" for b in buffers[1:]], envs)
+            for warning in report.warnings:
+                print(f"warning: {warning}", file=sys.stderr)
     except ResultsError as error:
         print(f"not read: {error}", file=sys.stderr)
         return 1

@@ -3,7 +3,8 @@
 Two settings of one design (algo, envs, seeds, FER against uniform): ``--short`` (SB3's ``learning_starts``
 100) and ``--long`` (the entries' 10000). Finals and AUC are the report's (``sb3-fer report``'s defaults),
 each setting reported on its own. Per env and setting: the seed pairs FER wins against uniform on the final
-return, and R, FER's mean AUC over uniform's, rounded to 2 decimals. The shift from long to short is
+return, and R, FER's mean AUC over uniform's (shown to 2 decimals; the rule compares the unrounded values).
+The shift from long to short is
 
 - **toward uniform** if R falls by at least 0.2 and the pairs won do not rise;
 - **toward FER** if R rises by at least 0.2 and the pairs won do not fall;
@@ -13,7 +14,8 @@ Beside it, per arm, the cross-setting pairs: of its ``n m`` (short seed, long se
 warm-up wins on the final return (ties one half). The mechanism (FER's edge comes with the long warm-up)
 **holds beyond SAC Walker2d** if every env shifts toward uniform, **does not hold here** if none does, and is
 **mixed** otherwise. Read only once every run of both settings has finished; before that it names the
-missing runs and exits 1. Prints markdown.
+missing runs and exits 1; so it does where the runs' recorded ``learning_starts`` do not put every run of
+``--short`` below every run of ``--long`` (the directories swapped). Prints markdown.
 
     python benchmarks/warmup_shift_reading.py --short benchmarks/results/td3-warmup100-100k \
         --long benchmarks/results/td3-100k
@@ -28,22 +30,29 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 
 from sb3_fer.benchmark.report import Report, build_report
 from sb3_fer.benchmark.report_config import ReportConfig
-from sb3_fer.benchmark.results import load_design
+from sb3_fer.benchmark.results import load_design, run_learning_starts
 from sb3_fer.benchmark.schema import ResultsError
 
 SHIFT = 0.2
 
 
 def shift(pairs_long: float, pairs_short: float, ratio_long: float, ratio_short: float) -> str:
-    change = round(ratio_short, 2) - round(ratio_long, 2)
+    change = ratio_short - ratio_long
     if change <= -SHIFT + 1e-9 and pairs_short <= pairs_long:
         return "toward uniform"
     if change >= SHIFT - 1e-9 and pairs_short >= pairs_long:
         return "toward FER"
     return "no clear shift"
+
+
+def warmups(dirs: Sequence[Path], results: pd.DataFrame) -> set[int]:
+    """The ``learning_starts`` the runs' summaries record (runs that record none are left out)."""
+    keys = results[["env", "algo", "buffer", "seed"]].drop_duplicates().itertuples(index=False, name=None)
+    return set(run_learning_starts(dirs, keys).values())
 
 
 def cross_pairs(short: Report, long: Report, env: str, method: str) -> tuple[float, int]:
@@ -77,17 +86,23 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     buffers = [args.baseline, args.method]
     try:
-        short, long = (
-            build_report(
-                load_design(dirs, args.algo, buffers, args.envs, args.seeds), ReportConfig(baseline=args.baseline)
-            )
-            for dirs in (args.short, args.long)
+        short_runs, long_runs = (
+            load_design(d, args.algo, buffers, args.envs, args.seeds) for d in (args.short, args.long)
         )
+        starts = warmups(args.short, short_runs), warmups(args.long, long_runs)
+        if starts[0] and starts[1] and max(starts[0]) >= min(starts[1]):
+            raise ResultsError(
+                f"learning_starts {sorted(starts[0])} of --short not below {sorted(starts[1])} of --long"
+            )
+        short, long = (build_report(r, ReportConfig(baseline=args.baseline)) for r in (short_runs, long_runs))
+        method = f"{args.algo}/{args.method}"
+        tables = [r.versus_baseline([method], args.envs).set_index(["env", "method"]) for r in (long, short)]
     except ResultsError as error:
         print(f"not read: {error}", file=sys.stderr)
         return 1
-    method = f"{args.algo}/{args.method}"
-    tables = [r.versus_baseline().set_index(["env", "method"]) for r in (long, short)]
+    for warning in short.warnings + long.warnings:
+        print(f"warning: {warning}", file=sys.stderr)
+    print(f"learning_starts: short {sorted(starts[0]) or 'not recorded'}, long {sorted(starts[1]) or 'not recorded'}\n")
     rows, shifts = [], []
     for env in args.envs:
         (pl, rl), (ps, rs) = ((t.loc[(env, method), "pairs_won"], t.loc[(env, method), "auc_ratio"]) for t in tables)

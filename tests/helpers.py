@@ -81,15 +81,20 @@ def load_benchmark_script(name: str) -> ModuleType:
     return module
 
 
-def write_finished_runs(directory: Path, curves: dict, steps: tuple[int, ...], algo: str = "td3") -> None:
+def write_finished_runs(
+    directory: Path, curves: dict, steps: tuple[int, ...], algo: str = "td3", learning_starts: int | None = None
+) -> None:
     """A results directory by hand: ``curves[(env, buffer, seed)]`` = returns at ``steps``, each run finished
-    (its ``runs/<run>.json`` written, recording no settings)."""
+    (its ``runs/<run>.json`` written, recording no settings but ``learning_starts`` where given)."""
     import json
 
     (directory / "runs").mkdir(parents=True)
     lines = ["env,algo,buffer,seed,step,return,wall"]
     for (env, buffer, seed), returns in curves.items():
         run = f"{env}__{algo}__{buffer}__seed{seed}"
-        (directory / "runs" / f"{run}.json").write_text(json.dumps({"run_id": run}))
+        summary = {"run_id": run, "env": env, "algo": algo, "buffer": buffer, "seed": seed}
+        if learning_starts is not None:
+            summary["learning_starts"] = learning_starts
+        (directory / "runs" / f"{run}.json").write_text(json.dumps(summary))
         lines += [f"{env},{algo},{buffer},{seed},{step},{ret},1.0" for step, ret in zip(steps, returns)]
     (directory / "results.csv").write_text("\n".join(lines) + "\n")

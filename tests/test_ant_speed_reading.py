@@ -48,6 +48,10 @@ def test_thresholds_steps_pairs_and_the_verdict(directory, reading, capsys):
     assert f"fer {', '.join(f'{v:.1f}' for v in finals['fer'])}" in out
     # On finals (1670, 1660, 1650; PER 1650, 1640, 1630; uniform 1630, 1610, 1000), PER's 1630 ties uniform's.
     assert "| fer | uniform | 9 of 9 | beats |" in out and "| per | uniform | 8.5 of 9 | ahead, not shown |" in out
+    # On the mean return over training the seeds are strictly ordered by how early they rise: PER's 6000
+    # against uniform's 6000 is now a tie of equal curves, the rest as on steps.
+    assert "| per | uniform | 8.5 of 9 | ahead, not shown | 8.5 of 9 | ahead, not shown |" in out
+    assert "(the record: sb3-fer report DIR --finished-only --threshold Ant-v5=1500.0 ...)" in out
 
 
 def test_max_step_reads_the_runs_as_they_stood(directory, reading, capsys):
@@ -66,7 +70,7 @@ def test_max_step_reads_the_runs_as_they_stood(directory, reading, capsys):
         (1.99, 1.01, 3.0, "faster, less than the paper's"),
         (2.5, 1.0, 3.0, "no speed-up shown"),
         (0.5, 0.3, 0.99, "slower"),
-        (math.nan, math.nan, math.nan, "no verdict (neither reached the threshold)"),
+        (math.nan, math.nan, math.nan, "not read: neither curve reaches it (8.2 has no word for that)"),
     ],
 )
 def test_speed_verdicts(reading, point, low, high, words):
@@ -75,7 +79,7 @@ def test_speed_verdicts(reading, point, low, high, words):
 
 @pytest.mark.parametrize(
     ("won", "words"),
-    [(9, "beats"), (7, "ahead, not shown"), (6.5, "level"), (3, "level"), (2, "behind, not shown"), (0, "loses")],
+    [(9, "beats"), (7, "ahead, not shown"), (6.5, "level"), (3, "level"), (2.5, "behind, not shown"), (0, "loses")],
 )
 def test_pair_words(reading, won, words):
     assert reading.pair_words(won, 9) == words
@@ -84,4 +88,13 @@ def test_pair_words(reading, won, words):
 def test_unfinished_runs_are_named(directory, reading, capsys):
     (directory / "runs" / "Ant-v5__td3__per__seed1.json").unlink()
     assert reading.main([str(directory)]) == 1
-    assert "1 td3 runs unfinished: Ant-v5 per seed 1" in capsys.readouterr().err
+    assert "1 td3 runs of the design not finished (in progress: Ant-v5 per seed 1)" in capsys.readouterr().err
+
+
+def test_every_run_needs_its_untrained_evaluation(directory, reading, capsys):
+    results = directory / "results.csv"
+    lines = results.read_text().splitlines(keepends=True)
+    results.write_text("".join(line for line in lines if not line.startswith("Ant-v5,td3,fer,1,0,")))
+    assert reading.main([str(directory)]) == 1
+    assert "8 step-0 evaluations, not one per run: no untrained score U" in capsys.readouterr().err
+    assert reading.main([str(directory), "--max-step", "0"]) == 2

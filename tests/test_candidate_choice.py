@@ -46,6 +46,9 @@ def test_pairs_ratios_and_the_choice(tmp_path, choice, capsys):
     assert "| fer-tuned | no | 5.02 |" in out  # (100/11 + 0.95) / 2, yet not eligible
     assert "| fer-mix50 | yes | 1.25 |" in out
     assert out.rstrip().endswith("chosen: fer-mix25")  # a tie at 2 decimals: the smaller change
+    # The tie goes to the first of --candidates, whatever their names' order.
+    assert choice.main([*dirs, "--envs", "A", "B", "--candidates", "fer-mix50", "fer-mix25", "fer-tuned"]) == 0
+    assert capsys.readouterr().out.rstrip().endswith("chosen: fer-mix50")
 
 
 def test_none_eligible_is_a_result(tmp_path, choice, capsys):
@@ -57,6 +60,15 @@ def test_none_eligible_is_a_result(tmp_path, choice, capsys):
     out = capsys.readouterr().out
     assert "| fer-mix25 | A | 3 of 9 |" in out
     assert out.rstrip().endswith("chosen: none (no candidate is eligible)")
+    # At the rule's 3, exactly 3 of 9 is eligible.
+    assert choice.main([str(tmp_path), "--envs", "A"]) == 0
+    out = capsys.readouterr().out
+    assert "| fer-mix25 | yes |" in out and out.rstrip().endswith("chosen: fer-mix25")
+
+
+def test_the_baseline_is_no_candidate(tmp_path, choice, capsys):
+    assert choice.main([str(tmp_path), "--candidates", "uniform", "fer-mix25"]) == 2
+    assert capsys.readouterr().err.count("\n") == 1
 
 
 def test_unfinished_runs_are_named_and_nothing_is_chosen(tmp_path, choice, capsys):
@@ -66,4 +78,4 @@ def test_unfinished_runs_are_named_and_nothing_is_chosen(tmp_path, choice, capsy
     assert choice.main([str(tmp_path), "--envs", "A"]) == 1
     captured = capsys.readouterr()
     assert "chosen" not in captured.out
-    assert "1 td3 runs unfinished: A fer-tuned seed 2" in captured.err
+    assert "1 td3 runs of the design not finished (not in these directories: A fer-tuned seed 2)" in captured.err

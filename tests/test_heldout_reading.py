@@ -42,10 +42,11 @@ def test_an_algorithm_fails_when_one_of_its_checks_does(tmp_path, reading, capsy
     assert "td3: passes\nsac: fails\ncand: does not pass" in out
 
 
-def test_it_passes_when_every_check_holds(tmp_path, reading, capsys):
-    assert reading.main(write(tmp_path, (11.5, 12.5, 12.5))) == 0  # 2 + 3 + 3 = 8 of 9 pairs on Hopper
+@pytest.mark.parametrize(("hopper", "won"), [((11.5, 12.5, 12.5), 8), ((11.5, 11.5, 12.5), 7)])
+def test_it_passes_when_every_check_holds(tmp_path, reading, capsys, hopper, won):
+    assert reading.main(write(tmp_path, hopper)) == 0  # 11.5 beats 2 of uniform's finals, 12.5 all 3
     out = capsys.readouterr().out
-    assert "| sac | Hopper-v5 | 8 of 9 | 7 | yes |" in out
+    assert f"| sac | Hopper-v5 | {won} of 9 | 7 | yes |" in out  # at least 7: 7 holds
     assert "td3: passes\nsac: passes\ncand: passes" in out
 
 
@@ -53,4 +54,4 @@ def test_missing_runs_are_named(tmp_path, reading, capsys):
     argv = write(tmp_path, (11.5,) * 3)
     (tmp_path / "sac" / "runs" / "Hopper-v5__sac__cand__seed2.json").unlink()  # still in progress
     assert reading.main(argv) == 1
-    assert "1 sac runs unfinished: Hopper-v5 cand seed 2" in capsys.readouterr().err
+    assert "1 sac runs of the design not finished (in progress: Hopper-v5 cand seed 2)" in capsys.readouterr().err

@@ -554,8 +554,14 @@ def test_load_design_keeps_the_design_and_names_every_missing_run(tmp_path):
     kept = load_design(dirs, "td3", ["uniform", "fer"], ["A"], [0, 2])
     assert set(kept[["algo", "env", "seed"]].itertuples(index=False, name=None)) == {("td3", "A", 0), ("td3", "A", 2)}
     assert len(kept) == 2 * 2 * len(steps)
-    with pytest.raises(schema.ResultsError, match=r"3 td3 runs unfinished: B fer seed 1; B per seed 0; B per seed 1$"):
+    absent = r"not in these directories: B fer seed 1; B per seed 0; B per seed 1\)$"
+    with pytest.raises(schema.ResultsError, match=r"3 td3 runs of the design not finished \(" + absent):
         load_design(dirs, "td3", ["fer", "per"], ["B"], [0, 1])
+    (tmp_path / "td3" / "runs" / "A__td3__fer__seed2.json").unlink()  # its rows stay: a run in progress
+    with pytest.raises(
+        schema.ResultsError, match=r"\(in progress: A fer seed 2; not in these directories: B fer seed 1\)$"
+    ):
+        load_design(dirs, "td3", ["fer"], ["A", "B"], [1, 2])
 
 
 def test_max_step_reports_the_runs_as_they_stood_at_that_budget(tmp_path):
@@ -571,3 +577,16 @@ def test_max_step_reports_the_runs_as_they_stood_at_that_budget(tmp_path):
         np.testing.assert_allclose(runs.loc["sac/uniform", "final"], 0.9 * plateau * (0.25 + 0.375 + 0.5) / 3 + offsets)
     with pytest.raises(schema.ResultsError, match="--max-step 5: no evaluation at or before that step"):
         write_report([write(tmp_path / "late", synthetic(steps=STEPS[1:]))], tmp_path / "out2", max_step=5)
+
+
+def test_max_step_cuts_the_diagnostics_too(tmp_path, monkeypatch):
+    from sb3_fer.benchmark import writer
+
+    bench = write(tmp_path / "bench", synthetic())
+    rows = [f"EnvA-v0,sac,fer,{seed},{step},fer/sigma_over_n,0.5" for seed in range(5) for step in STEPS]
+    (bench / "diagnostics.csv").write_text(",".join(schema.DIAGNOSTIC_COLUMNS) + "\n" + "\n".join(rows) + "\n")
+    seen = []
+    monkeypatch.setattr(writer, "plot_diagnostics", lambda results, diagnostics, *a: seen.append(diagnostics) or {})
+    writer.write_report([bench], tmp_path / "out", ReportConfig(**FAST), max_step=4000)
+    (diagnostics,) = seen
+    assert sorted(diagnostics["step"].unique()) == [0, 1000, 2000, 3000, 4000]

@@ -69,4 +69,15 @@ def test_unfinished_runs_are_named(tmp_path, reading, capsys):
     del runs[("B", "fer", 1)]
     write_finished_runs(tmp_path / "short", runs, STEPS)
     assert reading.main(["--short", str(tmp_path / "short"), "--long", str(tmp_path / "long"), "--envs", "A", "B"]) == 1
-    assert "1 td3 runs unfinished: B fer seed 1" in capsys.readouterr().err
+    assert "1 td3 runs of the design not finished (not in these directories: B fer seed 1)" in capsys.readouterr().err
+
+
+def test_swapped_settings_are_refused(tmp_path, reading, capsys):
+    runs = design((5.0,) * 3, (20.0,) * 3)
+    write_finished_runs(tmp_path / "long", runs, STEPS, learning_starts=10_000)
+    write_finished_runs(tmp_path / "short", runs, STEPS, learning_starts=100)
+    argv = ["--envs", "A", "B"]
+    assert reading.main(["--short", str(tmp_path / "short"), "--long", str(tmp_path / "long"), *argv]) == 0
+    assert capsys.readouterr().out.startswith("learning_starts: short [100], long [10000]")
+    assert reading.main(["--short", str(tmp_path / "long"), "--long", str(tmp_path / "short"), *argv]) == 1
+    assert "learning_starts [10000] of --short not below [100] of --long" in capsys.readouterr().err

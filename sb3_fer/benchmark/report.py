@@ -81,18 +81,37 @@ class Report:
     files: list[Path] = field(default_factory=list)
     """Every file :func:`sb3_fer.benchmark.writer.write_report` wrote, in the order written (none before)."""
 
-    def versus_baseline(self) -> pd.DataFrame:
+    def versus_baseline(self, methods: Sequence[str] | None = None, envs: Sequence[str] | None = None) -> pd.DataFrame:
         """Per (env, method) but the baselines: ``pairs_won`` of ``pairs`` (final return) and ``auc_ratio``, the
-        method's mean AUC (``auc``) over its algo's baseline's (``baseline_auc``), as pre-registered readings use."""
+        method's mean AUC (``auc``) over its algo's baseline's (``baseline_auc``), as pre-registered readings use.
+
+        With ``methods`` and ``envs``, every one of those (env, method) must have a row with finite counts and a
+        ratio to a positive baseline AUC (a ratio to a negative mean return reads backwards); ResultsError names
+        each that has not, with the report's notes on the grid, so that no reading rests on part of its design.
+        """
         columns = ["env", "method", "pairs_won", "pairs", "auc", "baseline_auc", "auc_ratio"]
         if self.pairwise.empty or self.efficiency.empty:
-            return pd.DataFrame(columns=columns)
-        auc = self.efficiency.set_index(["env", "method"])["auc"]
-        table = self.pairwise.copy()
-        table["auc"] = [auc.get(key, math.nan) for key in zip(table["env"], table["method"])]
-        table["baseline_auc"] = [auc.get(key, math.nan) for key in zip(table["env"], table["baseline"])]
-        table["auc_ratio"] = table["auc"] / table["baseline_auc"]
-        return table[columns].reset_index(drop=True)
+            table = pd.DataFrame(columns=columns)
+        else:
+            auc = self.efficiency.set_index(["env", "method"])["auc"]
+            table = self.pairwise.copy()
+            table["auc"] = [auc.get(key, math.nan) for key in zip(table["env"], table["method"])]
+            table["baseline_auc"] = [auc.get(key, math.nan) for key in zip(table["env"], table["baseline"])]
+            table["auc_ratio"] = table["auc"] / table["baseline_auc"]
+            table = table[columns].reset_index(drop=True)
+        if methods is not None and envs is not None:
+            rows = table.set_index(["env", "method"])
+            unusable = []
+            for env, method in ((e, m) for e in envs for m in methods):
+                if (env, method) not in rows.index:
+                    unusable.append(f"{env} {method}: not compared")
+                    continue
+                row = rows.loc[(env, method)]
+                if not (np.isfinite(row["pairs_won"]) and np.isfinite(row["auc_ratio"]) and row["baseline_auc"] > 0):
+                    unusable.append(f"{env} {method}: pairs {row['pairs_won']}, baseline AUC {row['baseline_auc']}")
+            if unusable:
+                raise ResultsError("; ".join(unusable) + (f" ({'; '.join(self.notes)})" if self.notes else ""))
+        return table
 
 
 def method_order(methods: Sequence[str], baseline: str) -> list[str]:

@@ -222,19 +222,32 @@ def load_design(
     ------
     ResultsError
         Runs of one method differ in their settings, or some (env, buffer, seed) of the design has no finished
-        run; the message names every missing one, so that a reading is never made of part of its design.
+        run; the message names every missing one, as in progress (rows but no ``runs/<run>.json``) or as not
+        in these directories (never started, or a name mistyped), so that no reading is made of part of its
+        design.
     """
-    results, _ = load_results(directories, finished_only=True)
+    every, _ = load_results(directories)
+    finished, _ = load_results(directories, finished_only=True)
     method_settings(directories, buffers, check=True)
-    results = results[
-        (results["algo"] == algo)
-        & results["buffer"].isin(buffers)
-        & results["env"].isin(envs)
-        & results["seed"].isin(seeds)
-    ].reset_index(drop=True)
-    have = set(results[["env", "buffer", "seed"]].drop_duplicates().itertuples(index=False, name=None))
-    missing = [f"{e} {b} seed {s}" for e, b, s in itertools.product(envs, buffers, seeds) if (e, b, s) not in have]
-    if missing:
+
+    def runs(frame: pd.DataFrame) -> set[tuple[str, str, int]]:
+        ours = frame[frame["algo"] == algo]
+        return set(ours[["env", "buffer", "seed"]].drop_duplicates().itertuples(index=False, name=None))
+
+    done, started = runs(finished), runs(every)
+    design = list(itertools.product(envs, buffers, seeds))
+    in_progress = [f"{e} {b} seed {s}" for e, b, s in design if (e, b, s) in started - done]
+    absent = [f"{e} {b} seed {s}" for e, b, s in design if (e, b, s) not in started]
+    if in_progress or absent:
+        parts = [f"in progress: {'; '.join(in_progress)}"] * bool(in_progress)
+        parts += [f"not in these directories: {'; '.join(absent)}"] * bool(absent)
         where = ", ".join(map(str, directories))
-        raise ResultsError(f"{where}: {len(missing)} {algo} runs unfinished: {'; '.join(missing)}")
-    return results
+        raise ResultsError(
+            f"{where}: {len(in_progress) + len(absent)} {algo} runs of the design not finished ({'; '.join(parts)})"
+        )
+    return finished[
+        (finished["algo"] == algo)
+        & finished["buffer"].isin(buffers)
+        & finished["env"].isin(envs)
+        & finished["seed"].isin(seeds)
+    ].reset_index(drop=True)
