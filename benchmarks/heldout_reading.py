@@ -9,7 +9,8 @@ and not read, the algorithm's default FER (TD3 ``fer``, SAC ``fer-window``) agai
 and every AUC ratio. Read only once every run of both designs has finished; before that it names the
 missing runs and exits 1. Prints markdown.
 
-    python benchmarks/heldout_reading.py --candidate NAME --td3 benchmarks/results/td3-walker2d-heldout-100k \
+    python benchmarks/heldout_reading.py --candidate NAME \
+        --td3 benchmarks/results/td3-walker2d-100k benchmarks/results/td3-walker2d-heldout-100k \
         --sac benchmarks/results/halfcheetah-sac-100k benchmarks/results/hopper-sac-100k \
         benchmarks/results/{halfcheetah,hopper}-sac-100k-variants/fer-window-seed{0,1,2} \
         benchmarks/results/sac-heldout-100k
