@@ -194,3 +194,11 @@ def test_a_variant_without_eq17_or_eq18_is_its_buffer_for_other_algorithms(algo)
 def test_needs_sac_is_whether_eq17_or_eq18_is_on():
     window_only = {"fer-window", "fer-window-narrow", "fer-mix50", "fer-mix25", "fer-tuned"}
     assert {name for name, variant in VARIANTS.items() if not variant.needs_sac} == window_only
+
+
+@pytest.mark.parametrize("params", [["beta1:0.2"], ["replay_buffer_kwargs:dict(beta1=0.2)"]])
+def test_params_win_over_the_variant_in_either_form(params):
+    # fer-window-narrow fixes beta1 = 1/9; a user's beta1, as a key or inside replay_buffer_kwargs, is theirs.
+    config = resolve_config("sac", "Pendulum-v1", buffer="fer-window-narrow", params=params)
+    assert config.buffer_kwargs["beta1"] == 0.2
+    assert config.buffer_kwargs["d_kl_mid"] is None  # the variant's other keys still apply

@@ -66,7 +66,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         type=Path,
         metavar="FILE",
         help="a grid file (benchmarks/grids/*.yml) instead of "
-        "--algo/--env/--buffers/--seeds/-n/--eval-freq/--eval-episodes/-conf/-params; -o overrides its output",
+        "--algo/--env/--buffers/--seeds/-n/--eval-freq/--eval-episodes/-conf/-params/--critic-probe; "
+        "-o overrides its output",
     )
     add_algo_argument(parser, required=False, shown_default="sac")
     add_env_argument(parser, several=True)

@@ -103,8 +103,11 @@ def resolve_config(
             entry.pop("replay_buffer_kwargs", None)  # they were meant for the entry's own buffer
         entry["replay_buffer_class"] = buffer.lower()
     config = parse_hyperparams(entry, overrides)
+    explicit = set(overrides)
+    if "replay_buffer_kwargs" in overrides:  # the user's dict replaced the entry's: each key in it is theirs
+        explicit |= set(config.buffer_kwargs)
     if variant is not None:  # on top of the entry, under -params
-        config.buffer_kwargs.update({k: v for k, v in variant.buffer_kwargs.items() if k not in overrides})
+        config.buffer_kwargs.update({k: v for k, v in variant.buffer_kwargs.items() if k not in explicit})
         if algo == "sac":  # its SAC-FER options: SAC's only, and all off when it is used with another algo
             config.model_kwargs.update({k: v for k, v in variant.model_kwargs.items() if k not in overrides})
     if config.buffer != "fer":
