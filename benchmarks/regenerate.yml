@@ -495,3 +495,19 @@ benchmarks/results/sac-relatives-100k/report-aggregate-vs-fer:
 - fer-window
 - -o
 - benchmarks/results/sac-relatives-100k/report-aggregate-vs-fer
+# RESULTS 8.8
+benchmarks/results/td3-candidates-100k/report:
+- report
+- benchmarks/results/td3-100k
+- benchmarks/results/td3-candidates-100k
+- benchmarks/results/td3-candidates-tuned-100k
+- --buffers
+- uniform
+- per
+- fer
+- fer-mix50
+- fer-mix25
+- fer-tuned
+- --finished-only
+- -o
+- benchmarks/results/td3-candidates-100k/report
