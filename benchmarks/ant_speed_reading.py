@@ -22,14 +22,15 @@ only once all 9 runs have finished; before that it names the missing runs and ex
 from __future__ import annotations
 
 import argparse
-import itertools
 import math
 import sys
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
 from sb3_fer.benchmark import efficiency as eff
+from sb3_fer.benchmark.pairwise import pairs_won
 from sb3_fer.benchmark.report import Report, build_report
 from sb3_fer.benchmark.report_config import ReportConfig
 from sb3_fer.benchmark.results import load_design
@@ -71,7 +72,7 @@ def seed_steps(results: pd.DataFrame, buffer: str, threshold: float) -> dict[int
 
 def steps_pairs(ours: dict[int, float], theirs: dict[int, float]) -> float:
     """Pairs won on steps to the threshold: fewer steps wins, ties (two that never reach it) one half."""
-    return sum((a < b) + 0.5 * (a == b) for a, b in itertools.product(ours.values(), theirs.values()))
+    return pairs_won(-np.fromiter(ours.values(), float), -np.fromiter(theirs.values(), float))
 
 
 def shown_steps(steps: dict[int, float]) -> str:
@@ -143,9 +144,7 @@ def main(argv: list[str] | None = None) -> int:
     for method, base in PAIRS:
         row = tables[base].set_index(["env", "method"]).loc[(ENV, f"{ALGO}/{method}")]
         won, pairs = float(row["pairs_won"]), int(row["pairs"])
-        auc_won = steps_pairs(  # more AUC wins: the same count as fewer steps, on negated AUCs
-            dict(enumerate(-runs.loc[method, "auc"])), dict(enumerate(-runs.loc[base, "auc"]))
-        )
+        auc_won = pairs_won(runs.loc[method, "auc"].to_numpy(), runs.loc[base, "auc"].to_numpy())
         print(
             f"| {method} | {base} | {won:g} of {pairs} | {pair_words(won, pairs)} "
             f"| {auc_won:g} of {pairs} | {pair_words(auc_won, pairs)} | {row['auc_ratio']:.2f} |"

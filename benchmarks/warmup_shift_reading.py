@@ -32,6 +32,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from sb3_fer.benchmark.pairwise import pairs_won
 from sb3_fer.benchmark.report import Report, build_report
 from sb3_fer.benchmark.report_config import ReportConfig
 from sb3_fer.benchmark.results import load_design, run_learning_starts
@@ -63,8 +64,7 @@ def cross_pairs(short: Report, long: Report, env: str, method: str) -> tuple[flo
         return runs.loc[(runs["env"] == env) & (runs["method"] == method), "final"].to_numpy()
 
     a, b = finals(short), finals(long)
-    diff = a[:, None] - b[None, :]
-    return float((diff > 0).sum() + 0.5 * (diff == 0).sum()), int(diff.size)
+    return pairs_won(a, b), a.size * b.size
 
 
 def overall(shifts: Sequence[str]) -> str:

@@ -6,7 +6,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from sb3_fer.benchmark import ReportConfig, build_report, schema, write_report
+from sb3_fer.benchmark import ReportConfig, build_report, pairwise, schema, write_report
 from sb3_fer.benchmark.pairwise import pairwise_table
 
 STEPS = (0, 1000, 2000, 3000)
@@ -88,6 +88,16 @@ def test_pairs_won_and_exact_p_values_match_enumeration(table):
     lap = table[table["method"] == "sac/lap"].iloc[0]
     # All 9 pairs: 1 of the C(6, 3) = 20 splits, the least p 3 seeds against 3 allow.
     assert (lap["pairs_won"], lap["p_above"]) == (9.0, pytest.approx(0.05))
+
+
+def test_pairs_won_counts_ties_and_never_reached_thresholds_one_half():
+    rng = np.random.default_rng(0)
+    for _ in range(20):
+        x, y = rng.integers(0, 4, size=rng.integers(1, 6)), rng.integers(0, 4, size=rng.integers(1, 6))
+        assert pairwise.pairs_won(x, y) == pairs_won(x, y)
+    # Steps to a threshold, negated: two runs that never reach it (inf) tie; reaching it beats never.
+    never = float("inf")
+    assert pairwise.pairs_won(-np.array([never, 3000.0]), -np.array([never, 5000.0])) == 0.5 + 0.0 + 1.0 + 1.0
 
 
 def test_ties_count_one_half_and_keep_the_test_exact(table):

@@ -35,6 +35,16 @@ COLUMNS = ("env", "method", "baseline", "n", "m", "pairs_won", "pairs", "P", "p_
 EXACT_SPLITS_MAX = 200_000
 
 
+def pairs_won(x: np.ndarray, y: np.ndarray) -> float:
+    """Pairs ``(x_i, y_j)`` with ``x_i > y_j``, ties one half: the Mann-Whitney ``U`` of ``x``.
+
+    Compares values directly rather than their differences, so infinities (a run that never reached
+    a threshold) tie with each other.
+    """
+    x, y = np.asarray(x, dtype=float)[:, None], np.asarray(y, dtype=float)[None, :]
+    return float((x > y).sum() + 0.5 * (x == y).sum())
+
+
 def _test(x: np.ndarray, y: np.ndarray) -> tuple[str, object]:
     """The test's name in the table and scipy's ``method`` for it."""
     if np.unique(np.concatenate([x, y])).size == x.size + y.size:
@@ -75,7 +85,7 @@ def pairwise_table(runs: pd.DataFrame, methods: Sequence[str], baseline: str) ->
             name, scipy_method = _test(x, y)
             above = stats.mannwhitneyu(x, y, alternative="greater", method=scipy_method)
             below = stats.mannwhitneyu(x, y, alternative="less", method=scipy_method)
-            won = float(above.statistic)
+            won = pairs_won(x, y)
             rows.append(
                 {"env": env, "method": method, "baseline": base, "n": x.size, "m": y.size}
                 | {"pairs_won": won, "pairs": x.size * y.size, "P": won / (x.size * y.size)}

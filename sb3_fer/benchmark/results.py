@@ -226,6 +226,8 @@ def load_design(
         in these directories (never started, or a name mistyped), so that no reading is made of part of its
         design.
     """
+    # Two reads, not one filtered by run id: "finished" is per directory, so a run finished in one
+    # directory never takes the rows of an unfinished copy of it in another.
     every, _ = load_results(directories)
     finished, _ = load_results(directories, finished_only=True)
     method_settings(directories, buffers, check=True)
