@@ -6,8 +6,10 @@ HalfCheetah-v5 at least 3 of 9, SAC Hopper-v5 at least 7 of 9 (the default's lea
 *passes on an algorithm* when every check of that algorithm holds; it becomes that algorithm's default
 only then (item 7 of issue #37), and it *passes* when it passes on both. Beside each check, for context
 and not read, the algorithm's default FER (TD3 ``fer``, SAC ``fer-window``) against the same uniform runs,
-and every AUC ratio. Read only once every run of both designs has finished; before that it names the
-missing runs and exits 1. Prints markdown.
+and every AUC ratio. Each algorithm given (``--td3``, ``--sac``, or both) is read only once every run of
+its design has finished; before that it names the missing runs and exits 1. With one algorithm given, the
+other is "not read" and no overall verdict is printed: an algorithm's verdict depends on its own checks
+only. Prints markdown.
 
     python benchmarks/heldout_reading.py --candidate NAME \
         --td3 benchmarks/results/td3-walker2d-100k benchmarks/results/td3-walker2d-heldout-100k \
@@ -35,11 +37,13 @@ BASELINE = "uniform"
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--candidate", required=True, help="the chosen candidate (benchmarks/candidate_choice.py)")
-    parser.add_argument("--td3", nargs="+", type=Path, required=True, metavar="DIR")
-    parser.add_argument("--sac", nargs="+", type=Path, required=True, metavar="DIR")
+    parser.add_argument("--td3", nargs="+", type=Path, metavar="DIR")
+    parser.add_argument("--sac", nargs="+", type=Path, metavar="DIR")
     parser.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2])
     args = parser.parse_args(argv)
-    dirs = {"td3": args.td3, "sac": args.sac}
+    dirs = {algo: given for algo, given in (("td3", args.td3), ("sac", args.sac)) if given}
+    if not dirs:
+        parser.error("give --td3 DIR..., --sac DIR..., or both")
     tables = {}
     try:
         for algo in dirs:
@@ -58,6 +62,8 @@ def main(argv: list[str] | None = None) -> int:
     print("|---|---|---|---|---|---|---|---|")
     passed = {}
     for algo, env, needed in CHECKS:
+        if algo not in dirs:
+            continue
         table = tables[algo].set_index(["env", "method"])
         ours, default = table.loc[(env, f"{algo}/{args.candidate}")], table.loc[(env, f"{algo}/{DEFAULTS[algo]}")]
         holds = bool(ours["pairs_won"] >= needed)
@@ -68,9 +74,10 @@ def main(argv: list[str] | None = None) -> int:
             f"| {ours['auc_ratio']:.2f} | {default['pairs_won']:g} of {pairs} | {default['auc_ratio']:.2f} |"
         )
     print()
-    for algo, ok in passed.items():
-        print(f"{algo}: {'passes' if ok else 'fails'}")
-    print(f"{args.candidate}: {'passes' if all(passed.values()) else 'does not pass'}")
+    for algo in DEFAULTS:
+        print(f"{algo}: {('passes' if passed[algo] else 'fails') if algo in passed else 'not read'}")
+    if len(passed) == len(DEFAULTS):
+        print(f"{args.candidate}: {'passes' if all(passed.values()) else 'does not pass'}")
     return 0
 
 

@@ -55,3 +55,20 @@ def test_missing_runs_are_named(tmp_path, reading, capsys):
     (tmp_path / "sac" / "runs" / "Hopper-v5__sac__cand__seed2.json").unlink()  # still in progress
     assert reading.main(argv) == 1
     assert "1 sac runs of the design not finished (in progress: Hopper-v5 cand seed 2)" in capsys.readouterr().err
+
+
+def test_one_algorithm_is_read_alone_without_an_overall_verdict(tmp_path, reading, capsys):
+    argv = write(tmp_path, (11.5,) * 3)
+    (tmp_path / "sac" / "runs" / "Hopper-v5__sac__cand__seed2.json").unlink()  # SAC not finished: not given
+    assert reading.main(argv[: argv.index("--sac")]) == 0
+    out = capsys.readouterr().out
+    assert "| td3 | Walker2d-v5 | 3 of 9 | 3 | yes |" in out
+    assert "| sac |" not in out
+    assert out.endswith("td3: passes\nsac: not read\n")
+
+
+def test_no_algorithm_given_is_a_usage_error(reading, capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        reading.main(["--candidate", "cand"])
+    assert exit_info.value.code == 2
+    assert "give --td3 DIR..., --sac DIR..., or both" in capsys.readouterr().err
