@@ -511,3 +511,10 @@ benchmarks/results/td3-candidates-100k/report:
 - --finished-only
 - -o
 - benchmarks/results/td3-candidates-100k/report
+# RESULTS 8.9
+benchmarks/results/td3-walker2d-100k/report:
+- report
+- benchmarks/results/td3-walker2d-100k
+- --finished-only
+- -o
+- benchmarks/results/td3-walker2d-100k/report
