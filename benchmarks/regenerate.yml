@@ -518,3 +518,15 @@ benchmarks/results/td3-walker2d-100k/report:
 - --finished-only
 - -o
 - benchmarks/results/td3-walker2d-100k/report
+# RESULTS 8.10
+benchmarks/results/td3-walker2d-heldout-100k/report:
+- report
+- benchmarks/results/td3-walker2d-100k
+- benchmarks/results/td3-walker2d-heldout-100k
+- --buffers
+- uniform
+- fer
+- fer-mix50
+- --finished-only
+- -o
+- benchmarks/results/td3-walker2d-heldout-100k/report
