@@ -112,7 +112,7 @@ def test_rl_zoo3_enjoy_replays_a_normalized_rl_zoo3_run_and_sb3_fer_reads_its_co
 # buffer arguments are the ones both runs must end up with. DQN's CartPole entry trains every 256 steps,
 # which would stretch 300 steps to 512 (SB3 finishes a rollout): train_freq 4 keeps the count exact.
 ROUND_TRIPS = {
-    "td3": ("Pendulum-v1", TD3, {"beta1": 1 / 3}, []),
+    "td3": ("Pendulum-v1", TD3, {"beta1": 1 / 3, "d_kl_mid": None, "uniform_share": 0.5}, []),  # TD3: fer-mix50
     "dqn": ("CartPole-v1", DQN, {"beta1": 1 / 3, "d_kl_mid": None}, ["train_freq:4", "gradient_steps:1"]),
 }
 

@@ -1,12 +1,13 @@
 """SAC-FER variants: each builds what it names, the paper preset stays the paper, diagnostics in range."""
 
 import csv
+from pathlib import Path
 
 import gymnasium as gym
 import pytest
 import torch as th
 
-from sb3_fer import SAC, FERReplayBuffer
+from sb3_fer import SAC, TD3, FERReplayBuffer
 from sb3_fer.benchmark.schema import load_diagnostics
 from sb3_fer.benchmark.writer import write_report
 from sb3_fer.cli.main import main
@@ -182,7 +183,8 @@ def test_a_variant_without_eq17_or_eq18_is_its_buffer_for_other_algorithms(algo)
     env = "CartPole-v1" if algo == "dqn" else "Pendulum-v1"
     narrow = resolve_config(algo, env, buffer="fer-window-narrow")
     plain = resolve_config(algo, env, buffer="fer")
-    assert narrow.buffer == "fer" and narrow.buffer_kwargs == {**plain.buffer_kwargs, "beta1": 1 / 9, "d_kl_mid": None}
+    window_alone = {key: value for key, value in plain.buffer_kwargs.items() if key != "uniform_share"}  # TD3's 0.5
+    assert narrow.buffer == "fer" and narrow.buffer_kwargs == {**window_alone, "beta1": 1 / 9, "d_kl_mid": None}
     assert narrow.model_kwargs == plain.model_kwargs  # no SAC-FER option reaches a non-SAC model
     model = build_model(algo, make_env_pair(env, narrow, 0, with_eval=False)[0], narrow, seed=0, device="cpu")
     assert isinstance(model.replay_buffer, FERReplayBuffer) and model.replay_buffer.beta1 == pytest.approx(1 / 9)
@@ -202,3 +204,42 @@ def test_params_win_over_the_variant_in_either_form(params):
     config = resolve_config("sac", "Pendulum-v1", buffer="fer-window-narrow", params=params)
     assert config.buffer_kwargs["beta1"] == 0.2
     assert config.buffer_kwargs["d_kl_mid"] is None  # the variant's other keys still apply
+
+
+TD3_TINY = ["policy_kwargs:dict(net_arch=[16])", "learning_starts:64", "batch_size:32", "buffer_size:1000"]
+WINDOW_CONF = Path(__file__).resolve().parents[1] / "benchmarks" / "grids" / "conf" / "td3-window.yml"
+
+
+def test_sb3_fer_train_builds_td3_fer_with_half_of_each_batch_uniform(tmp_path):
+    # TD3's default FER since RESULTS 8.10 is fer-mix50's; --buffer fer-window is the window alone it was.
+    argv = ["train", "--algo", "td3", "--env", "Pendulum-v1", "-n", "100", "-f", str(tmp_path), "--eval-freq", "0"]
+    argv += ["--no-progress-bar", "-v", "0", "-params", *TD3_TINY]
+    assert main(argv) == 0
+    assert main([*argv, "--buffer", "fer-window"]) == 0
+    default, window = (
+        TD3.load(tmp_path / "td3" / f"Pendulum-v1_{n}" / "Pendulum-v1.zip", device="cpu") for n in (1, 2)
+    )
+    for model in (default, window):
+        assert isinstance(model.replay_buffer, FERReplayBuffer)
+        assert model.replay_buffer.beta1 == pytest.approx(1 / 3) and model.replay_buffer.window.d_kl_mid is None
+    assert (default.replay_buffer.uniform_share, window.replay_buffer.uniform_share) == (0.5, 0.0)
+    assert "uniform_share" not in window.replay_buffer_kwargs  # dropped, not set: the buffer's default
+    # SAC's and DDPG's FER stay the window alone.
+    for algo in ("sac", "ddpg"):
+        assert "uniform_share" not in resolve_config(algo, "Hopper-v5").buffer_kwargs
+
+
+def test_td3_fer_window_trains_bit_identically_to_td3_fer_as_it_was():
+    models = []
+    for conf, buffer in ((str(WINDOW_CONF), "fer"), (None, "fer-window")):  # the grids' record, the variant
+        config = resolve_config("td3", "Pendulum-v1", conf=conf, buffer=buffer, params=TD3_TINY, n_timesteps=300)
+        env, _ = make_env_pair("Pendulum-v1", config, 5, with_eval=False)
+        model = build_model("td3", env, config, seed=5, device="cpu")
+        model.learn(300)
+        models.append(model)
+    was, window = models
+    for (key, p), q in zip(was.policy.state_dict().items(), window.policy.state_dict().values()):
+        assert th.equal(p, q), key
+    # The variant under a -params share keeps the user's: a key the user names is theirs.
+    mixed = resolve_config("td3", "Pendulum-v1", buffer="fer-window", params=["uniform_share:0.25"])
+    assert mixed.buffer_kwargs["uniform_share"] == 0.25

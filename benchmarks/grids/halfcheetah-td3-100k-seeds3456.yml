@@ -15,4 +15,5 @@ seeds: [3, 4, 5, 6]
 n_timesteps: 100000
 eval_freq: 5000
 eval_episodes: 10
+conf: benchmarks/grids/conf/td3-window.yml  # td3.yml as registered: FER the window alone (RESULTS 8.10)
 output: benchmarks/results/halfcheetah-td3-100k-seeds3456

@@ -8,4 +8,5 @@ seeds: 3
 n_timesteps: 100000
 eval_freq: 5000
 eval_episodes: 10
+conf: benchmarks/grids/conf/td3-window.yml  # td3.yml as registered: FER the window alone (RESULTS 8.10)
 output: benchmarks/results/td3-100k

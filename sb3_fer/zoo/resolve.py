@@ -107,6 +107,8 @@ def resolve_config(
     if "replay_buffer_kwargs" in overrides:  # the user's dict replaced the entry's: each key in it is theirs
         explicit |= set(config.buffer_kwargs)
     if variant is not None:  # on top of the entry, under -params
+        for key in set(variant.resets) - explicit:
+            config.buffer_kwargs.pop(key, None)
         config.buffer_kwargs.update({k: v for k, v in variant.buffer_kwargs.items() if k not in explicit})
         if algo == "sac":  # its SAC-FER options: SAC's only, and all off when it is used with another algo
             config.model_kwargs.update({k: v for k, v in variant.model_kwargs.items() if k not in overrides})

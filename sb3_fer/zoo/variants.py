@@ -6,9 +6,10 @@ with ``--algo sac``, and with TD3, DDPG and DQN when it needs nothing only SAC h
 it selects its buffer, sets every SAC-FER option of ``sb3_fer.SAC`` that can change the learning (so
 that it means the same whatever the defaults are; not ``kl_diagnostics``) and the buffer keys it
 names, on top of the entry's own values (so ``beta1`` comes from the entry unless the variant fixes
-it). ``fer-paper`` is the paper's method; ``fer-window`` equals the package's ``fer`` entries as
-shipped (the default since 0.2.0); the others are the ablation arms and repair candidates of
-``docs/sac-fer-variants.md``.
+it; an entry's ``uniform_share`` is dropped unless the variant names one, ``Variant.resets``).
+``fer-paper`` is the paper's method; ``fer-window`` is the window alone: the package's ``fer`` entries
+for SAC (since 0.2.0) and DDPG, and TD3's before they took half of each batch uniform (``fer-mix50``);
+the others are the ablation arms and repair candidates of ``docs/sac-fer-variants.md``.
 """
 
 from __future__ import annotations
@@ -17,6 +18,11 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from sb3_fer.sac_fer_options import SACFEROptions
+
+# Buffer keys an entry may set that change what a variant is: one that does not name them returns them to
+# the buffer's default (the window alone), whatever the entry says. Dropped rather than set to the default
+# so that a variant resolves to the same keys, in the same order, as before TD3's entries named one.
+RESET_KEYS = ("uniform_share",)
 
 
 @dataclass(frozen=True)
@@ -35,6 +41,11 @@ class Variant:
         A variant without one is its buffer and buffer arguments for TD3, DDPG and DQN (its SAC-FER
         options, all off, are SAC's only)."""
         return self.model_kwargs.get("kl_coef", 0.0) > 0 or self.buffer_kwargs.get("d_kl_mid") is not None
+
+    @property
+    def resets(self) -> tuple[str, ...]:
+        """The entry's buffer keys this variant drops (:data:`RESET_KEYS` it does not name)."""
+        return tuple(key for key in RESET_KEYS if key not in self.buffer_kwargs)
 
 
 # What a variant gives the SAC-FER options it does not name: the paper's (D_max = 5, eq. 17 fed by the

@@ -1,6 +1,9 @@
 # TD3 hyperparameters in rl-baselines3-zoo's format, keyed by env id. MuJoCo values follow the paper's
 # tables (256-256, lr 3e-4 as in its SAC table, batch 256, buffer 1e6) and the TD3 defaults
-# (exploration noise N(0, 0.1), policy delay 2). FER without KL for TD3 (paper Section IV-D).
+# (exploration noise N(0, 0.1), policy delay 2). FER without KL for TD3 (paper Section IV-D), with half
+# of each batch drawn uniformly over all rows (`uniform_share=0.5`, the `fer-mix50` variant): the window
+# alone lost to uniform on HalfCheetah-v5 (benchmarks/RESULTS.md 8.3); the mix was chosen on HalfCheetah
+# and Hopper (8.8) and held out on Walker2d (8.10). `--buffer fer-window` is the window alone.
 # For rl_zoo3 itself use `-conf sb3_fer.zoo.td3`.
 #
 # The other samplers take the same place in an entry (their defaults shown; `--buffer NAME` on the
@@ -25,7 +28,7 @@ Pendulum-v1:
   train_freq: 1
   learning_rate: !!float 1e-3
   replay_buffer_class: fer
-  replay_buffer_kwargs: "dict(beta1=1/3)"
+  replay_buffer_kwargs: "dict(beta1=1/3, d_kl_mid=None, uniform_share=0.5)"
   policy_kwargs: "dict(net_arch=[400, 300])"
 
 InvertedDoublePendulum-v5: &mujoco
@@ -42,7 +45,7 @@ InvertedDoublePendulum-v5: &mujoco
   noise_type: 'normal'
   noise_std: 0.1
   replay_buffer_class: fer
-  replay_buffer_kwargs: "dict(beta1=1/3)"
+  replay_buffer_kwargs: "dict(beta1=1/3, d_kl_mid=None, uniform_share=0.5)"
   policy_kwargs: "dict(net_arch=[256, 256])"
 
 Hopper-v5:
