@@ -7,13 +7,14 @@ runs fails here, naming the grid, the run and the setting (the bench itself woul
 start runs that no longer belong to that grid's reading).
 """
 
-import itertools
 from pathlib import Path
 
 import pytest
 
-from sb3_fer.benchmark.grid import load_grid
+from sb3_fer.benchmark.grid import Grid, load_grid
 from sb3_fer.benchmark.results_dir import ResultsDir
+from sb3_fer.benchmark.runner import plan_runs
+from sb3_fer.benchmark.schema import run_id
 from sb3_fer.benchmark.spec import RunSpec
 from sb3_fer.settings import differences
 
@@ -21,22 +22,29 @@ ROOT = Path(__file__).resolve().parents[1]
 GRIDS = sorted((ROOT / "benchmarks" / "grids").glob("*.yml"))
 
 
-def committed_runs(grid):
+def grid_runs(grid: Grid) -> dict[str, RunSpec]:
+    """The runs ``sb3-fer bench --grid`` plans for ``grid``, by run id."""
+    specs = plan_runs(
+        grid.algo, grid.envs, grid.buffers, grid.seeds, grid.n_timesteps, grid.eval_freq, grid.eval_episodes,
+        conf=grid.conf, params=grid.params, critic_probe=grid.critic_probe,
+    )  # fmt: skip
+    return {spec.run_id: spec for spec in specs}
+
+
+def committed_runs(grid: Grid):
+    """The grid's runs finished under its output that recorded their settings, with the spec each is now."""
+    planned = grid_runs(grid)
     for _, summary in ResultsDir(ROOT / grid.output).summaries():
-        if summary.get("settings") and summary["algo"] == grid.algo and summary["buffer"] in grid.buffers:
-            if summary["env"] in grid.envs:
-                yield summary
+        spec = planned.get(run_id(summary["env"], summary["algo"], summary["buffer"], summary["seed"]))
+        if spec is not None and summary.get("settings"):
+            yield summary, spec
 
 
 @pytest.mark.parametrize("path", GRIDS, ids=[path.name for path in GRIDS])
 def test_a_grid_resolves_to_the_hyperparameters_of_its_committed_runs(path, monkeypatch):
     monkeypatch.chdir(ROOT)  # a grid's conf and output are relative to the repository root
     grid = load_grid(path)
-    for summary in committed_runs(grid):
-        spec = RunSpec(
-            summary["env"], grid.algo, summary["buffer"], summary["seed"], grid.n_timesteps, grid.eval_freq,
-            grid.eval_episodes, grid.conf, grid.params, grid.critic_probe,
-        )  # fmt: skip
+    for summary, spec in committed_runs(grid):
         recorded = summary["settings"]["hyperparameters"]
         assert differences(recorded, spec.resolve().settings["hyperparameters"]) == [], spec.run_id
 
@@ -47,11 +55,8 @@ def test_every_run_of_a_grid_resolves(path, monkeypatch):
     # fails here, before a long run is queued on it.
     monkeypatch.chdir(ROOT)
     grid = load_grid(path)
-    for env, buffer in itertools.product(grid.envs, grid.buffers):
-        spec = RunSpec(
-            env, grid.algo, buffer, 0, grid.n_timesteps, grid.eval_freq, grid.eval_episodes, grid.conf, grid.params
-        )
-        assert spec.resolve().config.n_timesteps == grid.n_timesteps
+    for spec in grid_runs(grid).values():
+        assert spec.resolve().config.n_timesteps == grid.n_timesteps, spec.run_id
 
 
 def test_the_committed_grids_have_runs_to_compare():
