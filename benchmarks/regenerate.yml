@@ -530,3 +530,42 @@ benchmarks/results/td3-walker2d-heldout-100k/report:
 - --finished-only
 - -o
 - benchmarks/results/td3-walker2d-heldout-100k/report
+# RESULTS 8.10
+benchmarks/results/sac-heldout-100k/report:
+- report
+- benchmarks/results/halfcheetah-sac-100k
+- benchmarks/results/hopper-sac-100k
+- benchmarks/results/halfcheetah-sac-100k-variants/fer-window-seed0
+- benchmarks/results/halfcheetah-sac-100k-variants/fer-window-seed1
+- benchmarks/results/halfcheetah-sac-100k-variants/fer-window-seed2
+- benchmarks/results/hopper-sac-100k-variants/fer-window-seed0
+- benchmarks/results/hopper-sac-100k-variants/fer-window-seed1
+- benchmarks/results/hopper-sac-100k-variants/fer-window-seed2
+- benchmarks/results/sac-heldout-100k
+- --buffers
+- uniform
+- fer-window
+- fer-mix50
+- --finished-only
+- -o
+- benchmarks/results/sac-heldout-100k/report
+# RESULTS 8.10
+benchmarks/results/sac-heldout-100k/report-vs-window:
+- report
+- benchmarks/results/halfcheetah-sac-100k
+- benchmarks/results/hopper-sac-100k
+- benchmarks/results/halfcheetah-sac-100k-variants/fer-window-seed0
+- benchmarks/results/halfcheetah-sac-100k-variants/fer-window-seed1
+- benchmarks/results/halfcheetah-sac-100k-variants/fer-window-seed2
+- benchmarks/results/hopper-sac-100k-variants/fer-window-seed0
+- benchmarks/results/hopper-sac-100k-variants/fer-window-seed1
+- benchmarks/results/hopper-sac-100k-variants/fer-window-seed2
+- benchmarks/results/sac-heldout-100k
+- --buffers
+- fer-window
+- fer-mix50
+- --baseline
+- fer-window
+- --finished-only
+- -o
+- benchmarks/results/sac-heldout-100k/report-vs-window
