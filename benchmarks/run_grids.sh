@@ -6,7 +6,8 @@
 #   benchmarks/run_grids.sh --queue benchmarks/grids/queue.txt
 # With --queue FILE the grids are FILE's lines (blank lines and # comments skipped), and FILE is read
 # again after each grid: a grid added, removed or moved while another runs takes effect when that one
-# ends. Each grid runs once per invocation. A signal stops the grid running now (it checkpoints) and
+# ends. A line may add bench flags after the grid (`long.yml --max-runs 2`: at most two of its runs per
+# invocation, for a session or job that fits two). Each grid runs once per invocation. A signal stops the grid running now (it checkpoints) and
 # the ones after it.
 set -euo pipefail
 ckpt="${SB3_FER_CHECKPOINTS:-$HOME/.cache/sb3-fer/checkpoints}"
@@ -38,6 +39,7 @@ next_grid() {  # the first grid of the arguments or of the queue file not run ye
 grids=("$@")
 while grid="$(next_grid)" && [ -n "$grid" ]; do
   ran[$grid]=1
+  read -r -a words <<<"$grid"  # the grid file, then any bench flags of its queue line
   echo "== $(date -u +%FT%TZ) $grid (checkpoints in $ckpt)"
-  "${cli[@]}" bench --grid "$grid" --jobs "${JOBS:-2}" --checkpoint-dir "$ckpt"
+  "${cli[@]}" bench --grid "${words[0]}" --jobs "${JOBS:-2}" --checkpoint-dir "$ckpt" "${words[@]:1}"
 done

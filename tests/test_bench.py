@@ -92,6 +92,8 @@ def test_shards_partition_the_grid():
         (["--buffers", "nope"], "unknown buffer 'nope'"),
         (["--env", "NoSuchEnv-v9"], "NoSuchEnv-v9"),
         (["--seeds", "0"], "--seeds"),
+        (["--max-runs", "0"], "--max-runs must be >= 1, got 0"),
+        (["--max-runs", "2", "--status"], "--max-runs 2 has no effect with --status"),
     ],
 )
 def test_bench_user_errors(tmp_path, capsys, args, message):
@@ -99,6 +101,19 @@ def test_bench_user_errors(tmp_path, capsys, args, message):
     assert main(argv) == 2
     err = capsys.readouterr().err.strip()
     assert message in err and "\n" not in err
+
+
+def test_max_runs_starts_the_first_unfinished_runs_and_a_rerun_the_next(tmp_path, capsys):
+    out = tmp_path / "results"
+    argv = ["--buffers", "uniform", "--seeds", "3", "--max-runs", "2"]
+    assert bench(tmp_path, out, *argv) == 0
+    finished = sorted(p.name for p in (out / "runs").iterdir())
+    assert finished == [f"Pendulum-v1__sac__uniform__seed{seed}.json" for seed in (0, 1)]
+    assert "3 runs to do" in capsys.readouterr().out
+    assert bench(tmp_path, out, *argv) == 0  # only one left: it runs, and the grid is complete
+    assert len(list((out / "runs").iterdir())) == 3 and "1 runs to do" in capsys.readouterr().out
+    rows = {(row["seed"], row["step"]) for row in read_rows(out)}
+    assert rows == {(str(seed), str(step)) for seed in range(3) for step in (0, 150, 300)}
 
 
 def test_nothing_but_the_schema_spells_the_run_id(tmp_path, monkeypatch):

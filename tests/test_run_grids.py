@@ -14,7 +14,7 @@ def fake_cli(tmp_path, on_first=""):
     cli.write_text(
         "#!/usr/bin/env bash\n"
         f"[ -e {log} ] || {{ {on_first or ':'}; }}\n"
-        f'echo "$3 $7" >> {log}\n'  # bench --grid GRID --jobs N --checkpoint-dir DIR
+        f'echo "$3 $7${{8:+ ${{*:8}}}}" >> {log}\n'  # bench --grid GRID --jobs N --checkpoint-dir DIR [FLAGS]
     )
     cli.chmod(0o755)
     return cli, log
@@ -42,8 +42,30 @@ def test_a_queue_edited_while_a_grid_runs_takes_effect_after_it(tmp_path):
     assert [line.split()[0] for line in log.read_text().splitlines()] == ["a.yml", "b.yml", "d.yml"]
 
 
+def test_a_queue_line_passes_its_flags_to_bench(tmp_path):
+    queue = tmp_path / "queue.txt"
+    queue.write_text("long.yml --max-runs 2  # one pair per session\nshort.yml\n")
+    cli, log = fake_cli(tmp_path)
+    result = run(["--queue", str(queue)], cli, tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert log.read_text().splitlines() == [f"long.yml {tmp_path}/ckpt --max-runs 2", f"short.yml {tmp_path}/ckpt"]
+
+
 def test_a_missing_queue_file_is_one_line(tmp_path):
     cli, log = fake_cli(tmp_path)
     result = run(["--queue", str(tmp_path / "nope.txt")], cli, tmp_path)
     assert result.returncode == 2 and result.stderr.count("\n") == 1 and "no such file" in result.stderr
     assert not log.exists()
+
+
+def test_the_committed_queue_names_grid_files_and_flags_bench_takes():
+    from sb3_fer.cli.main import build_parser
+
+    queue = SCRIPT.parent / "grids" / "queue.txt"
+    lines = [line.split("#")[0].split() for line in queue.read_text().splitlines()]
+    lines = [words for words in lines if words]
+    assert lines, "the committed queue is empty"
+    for grid, *flags in lines:
+        assert (SCRIPT.parent.parent / grid).is_file(), grid
+        args = build_parser().parse_args(["bench", "--grid", grid, "--jobs", "2", *flags])
+        assert str(args.grid) == grid and args.jobs == 2

@@ -68,10 +68,12 @@ def run_benchmark(
     discard_mismatched: bool = False,
     checkpoint_freq: int = DEFAULT_CHECKPOINT_FREQ,
     ray: RayOptions | None = None,
+    max_runs: int | None = None,
 ) -> list[dict[str, object]]:
     """Run every spec not finished yet in ``results``: ``jobs`` at a time (one process per run), or as
     Ray tasks with ``ray`` (``sb3_fer.benchmark.ray_executor``). Prints a line as each evaluation and
-    each run finishes, whatever ``jobs`` is.
+    each run finishes, whatever ``jobs`` is. With ``max_runs`` only the first ``max_runs`` of them, in
+    the specs' order, run (a job whose time limit fits that many); a rerun goes on with the next ones.
 
     Every spec is resolved first (``RunSpec.resolve``), so that a bad entry stops the benchmark before any
     run trains or the directory is made (``ValueError``). Finished runs made with other settings stop the
@@ -90,6 +92,9 @@ def run_benchmark(
     finished = results.finished()
     todo = [run for run in runs if run.spec.run_id not in finished]
     print(f"{len(todo)} runs to do, {len(finished)} already finished in {results.path}", flush=True)
+    if max_runs is not None and len(todo) > max_runs:
+        todo = todo[:max_runs]
+        print(f"running the first {max_runs} of them (max runs {max_runs}); a rerun goes on with the rest", flush=True)
     if ray is not None:
         from sb3_fer.benchmark.ray_executor import run_on_ray
 

@@ -105,6 +105,13 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     add_checkpoint_dir_argument(parser, "CKPT/<name of -o>/<run>/, each holding the run's rows so far")
     parser.add_argument("--shard", type=_shard, default=(0, 1), help="run only shard i of n (0-based), e.g. 0/2")
     parser.add_argument(
+        "--max-runs",
+        type=int,
+        metavar="K",
+        help="start at most K of the runs not finished yet, in grid order, then exit: for a job whose time limit "
+        "fits K runs (rerun for the next ones)",
+    )
+    parser.add_argument(
         "--critic-probe",
         action="store_true",
         help="TD3/DDPG: at every evaluation also write probe/* rows to diagnostics.csv (Q over-estimation against "
@@ -204,6 +211,11 @@ def run(args: argparse.Namespace) -> int:
             raise UserError(f"{flag} names {', '.join(repeated)} more than once")
     if args.jobs < 1:
         raise UserError(f"--jobs must be >= 1, got {args.jobs}")
+    if args.max_runs is not None:
+        if args.max_runs < 1:
+            raise UserError(f"--max-runs must be >= 1, got {args.max_runs}")
+        if args.status:
+            raise UserError(f"--max-runs {args.max_runs} has no effect with --status (it trains nothing)")
     if args.checkpoint_freq < 0:
         raise UserError(f"--checkpoint-freq must be >= 0 (0: no checkpoints), got {args.checkpoint_freq}")
     if args.checkpoint_dir is not None:
@@ -246,7 +258,13 @@ def run(args: argparse.Namespace) -> int:
         return 0
     try:  # run_benchmark resolves (and so validates) every run's entry before any trains
         summaries = run_benchmark(
-            specs, results, args.jobs, args.discard_mismatched, checkpoint_freq=args.checkpoint_freq, ray=ray
+            specs,
+            results,
+            args.jobs,
+            args.discard_mismatched,
+            checkpoint_freq=args.checkpoint_freq,
+            ray=ray,
+            max_runs=args.max_runs,
         )
     except TrainingInterrupted as stop:
         print(f"sb3-fer bench: {stop}; rerun the same command to resume", file=sys.stderr)
