@@ -7,7 +7,8 @@
 # With --queue FILE the grids are FILE's lines (blank lines and # comments skipped), and FILE is read
 # again after each grid: a grid added, removed or moved while another runs takes effect when that one
 # ends. A line may add bench flags after the grid (`long.yml --max-runs 2`: at most two of its runs per
-# invocation, for a session or job that fits two). Each grid runs once per invocation. A signal stops the grid running now (it checkpoints) and
+# invocation, for a session or job that fits two), split at spaces (no quoting). Each grid runs once
+# per invocation, whatever its flags. A signal stops the grid running now (it checkpoints) and
 # the ones after it.
 set -euo pipefail
 ckpt="${SB3_FER_CHECKPOINTS:-$HOME/.cache/sb3-fer/checkpoints}"
@@ -20,14 +21,14 @@ if [ "${1:-}" = "--queue" ]; then
 fi
 declare -A ran=()
 
-next_grid() {  # the first grid of the arguments or of the queue file not run yet, or nothing
+next_grid() {  # the first grid (with its flags) of the arguments or of the queue file not run yet, or nothing
   local line
   if [ -n "$queue" ]; then
     while IFS= read -r line || [ -n "$line" ]; do
       line="${line%%#*}"
       line="${line#"${line%%[![:space:]]*}"}"  # trim both ends
       line="${line%"${line##*[![:space:]]}"}"
-      if [ -n "$line" ] && [ -z "${ran[$line]:-}" ]; then echo "$line"; return; fi
+      if [ -n "$line" ] && [ -z "${ran[${line%%[[:space:]]*}]:-}" ]; then echo "$line"; return; fi
     done <"$queue"
   else
     for line in "${grids[@]}"; do
@@ -38,8 +39,9 @@ next_grid() {  # the first grid of the arguments or of the queue file not run ye
 
 grids=("$@")
 while grid="$(next_grid)" && [ -n "$grid" ]; do
-  ran[$grid]=1
-  read -r -a words <<<"$grid"  # the grid file, then any bench flags of its queue line
+  words=("$grid")
+  if [ -n "$queue" ]; then read -r -a words <<<"$grid"; fi  # the grid file, then its queue line's flags
+  ran[${words[0]}]=1
   echo "== $(date -u +%FT%TZ) $grid (checkpoints in $ckpt)"
   "${cli[@]}" bench --grid "${words[0]}" --jobs "${JOBS:-2}" --checkpoint-dir "$ckpt" "${words[@]:1}"
 done

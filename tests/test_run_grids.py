@@ -44,11 +44,20 @@ def test_a_queue_edited_while_a_grid_runs_takes_effect_after_it(tmp_path):
 
 def test_a_queue_line_passes_its_flags_to_bench(tmp_path):
     queue = tmp_path / "queue.txt"
+    # While long.yml runs its line's flags change: it has run, so it does not run again.
+    edit = f"printf 'long.yml --max-runs 3\\nshort.yml\\n' > {queue}"
     queue.write_text("long.yml --max-runs 2  # one pair per session\nshort.yml\n")
-    cli, log = fake_cli(tmp_path)
+    cli, log = fake_cli(tmp_path, on_first=edit)
     result = run(["--queue", str(queue)], cli, tmp_path)
     assert result.returncode == 0, result.stderr
     assert log.read_text().splitlines() == [f"long.yml {tmp_path}/ckpt --max-runs 2", f"short.yml {tmp_path}/ckpt"]
+
+
+def test_a_grid_argument_is_one_path_even_with_spaces(tmp_path):
+    cli, log = fake_cli(tmp_path)
+    result = run(["my grids/a.yml"], cli, tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert log.read_text().splitlines() == [f"my grids/a.yml {tmp_path}/ckpt"]
 
 
 def test_a_missing_queue_file_is_one_line(tmp_path):
