@@ -569,3 +569,10 @@ benchmarks/results/sac-heldout-100k/report-vs-window:
 - --finished-only
 - -o
 - benchmarks/results/sac-heldout-100k/report-vs-window
+# RESULTS 8.6
+benchmarks/results/td3-warmup100-100k/report:
+- report
+- benchmarks/results/td3-warmup100-100k
+- --finished-only
+- -o
+- benchmarks/results/td3-warmup100-100k/report
