@@ -576,3 +576,32 @@ benchmarks/results/td3-warmup100-100k/report:
 - --finished-only
 - -o
 - benchmarks/results/td3-warmup100-100k/report
+# RESULTS 8.11
+benchmarks/results/td3-walker2d-per-100k/report:
+- report
+- benchmarks/results/td3-walker2d-100k
+- benchmarks/results/td3-walker2d-heldout-100k
+- benchmarks/results/td3-walker2d-per-100k
+- --buffers
+- uniform
+- per
+- fer
+- fer-mix50
+- --finished-only
+- -o
+- benchmarks/results/td3-walker2d-per-100k/report
+# RESULTS 8.11
+benchmarks/results/td3-walker2d-per-100k/report-vs-per:
+- report
+- benchmarks/results/td3-walker2d-100k
+- benchmarks/results/td3-walker2d-heldout-100k
+- benchmarks/results/td3-walker2d-per-100k
+- --buffers
+- per
+- fer
+- fer-mix50
+- --baseline
+- per
+- --finished-only
+- -o
+- benchmarks/results/td3-walker2d-per-100k/report-vs-per
