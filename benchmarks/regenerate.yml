@@ -605,3 +605,19 @@ benchmarks/results/td3-walker2d-per-100k/report-vs-per:
 - --finished-only
 - -o
 - benchmarks/results/td3-walker2d-per-100k/report-vs-per
+# RESULTS 4.7
+benchmarks/results/hopper-sac-300k/report:
+- report
+- benchmarks/results/hopper-sac-300k
+- --finished-only
+- -o
+- benchmarks/results/hopper-sac-300k/report
+# RESULTS 4.7
+benchmarks/results/hopper-sac-300k/report-100k:
+- report
+- benchmarks/results/hopper-sac-300k
+- --finished-only
+- --max-step
+- '100000'
+- -o
+- benchmarks/results/hopper-sac-300k/report-100k
