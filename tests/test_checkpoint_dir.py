@@ -21,6 +21,13 @@ from tests.test_checkpoint import SMALL, bench_argv, kill_after_first_checkpoint
 CASE = "pendulum-sac-fer-paper"
 
 
+def run_folders(checkpoints):
+    """The run folders of a checkpoint folder, which also holds the bench's lock (``.bench.lock``)."""
+    entries = sorted(checkpoints.iterdir())
+    assert {entry.name for entry in entries if not entry.is_dir()} == {".bench.lock"}
+    return [entry for entry in entries if entry.is_dir()]
+
+
 def test_a_run_resumes_from_its_checkpoint_dir_alone_after_sigkill_and_a_lost_results_dir(tmp_path, capsys):
     reference = tmp_path / "reference"
     assert main(bench_argv(CASE, reference)) == 0
@@ -30,7 +37,7 @@ def test_a_run_resumes_from_its_checkpoint_dir_alone_after_sigkill_and_a_lost_re
     code, _, _ = kill_after_first_checkpoint(argv, ckpt, signal.SIGKILL, random.Random("ckpt-dir"), "*/*/step-*")
     assert code == -signal.SIGKILL
     assert not (out / "checkpoints").exists()  # nothing of the checkpoint is in the results directory
-    (run_dir,) = (ckpt / "grid").iterdir()
+    (run_dir,) = run_folders(ckpt / "grid")
     ((step, _),) = list_checkpoints(run_dir)
     assert 0 < step < 2000
 
@@ -66,7 +73,7 @@ def test_a_checkpoint_dir_holding_another_settings_checkpoint_is_refused_by_name
     err = capsys.readouterr().err
     assert "made with other settings" in err and "gamma" in err and err.count("\n") == 1
     assert not (out / "runs").exists() or not list((out / "runs").glob("*.json"))  # nothing was trained
-    (run_dir,) = (ckpt / "grid").iterdir()
+    (run_dir,) = run_folders(ckpt / "grid")
     assert list_checkpoints(run_dir)  # refused, not deleted
 
 

@@ -9,6 +9,7 @@ fields are :mod:`sb3_fer.benchmark.schema`'s. Layout of ``DIR``::
     DIR/diagnostics.csv     one row per evaluation and logger scalar
     DIR/runs/<run>.json     the run's summary, written when it finishes
     DIR/.lock               taken for every write of the CSV files
+    DIR/.bench.lock         held by the one bench writing DIR (sb3_fer.benchmark.exclusive)
     DIR/checkpoints/<run>/  checkpoints of an unfinished run (sb3_fer.checkpoint), removed when it finishes;
                             with a checkpoint root ``ROOT`` (``--checkpoint-dir``) ``ROOT/<name of DIR>/<run>/``
 
@@ -39,6 +40,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, TextIO
 
+from sb3_fer.benchmark.exclusive import held_exclusively
 from sb3_fer.benchmark.provenance import SettingsMismatch, recorded_settings
 from sb3_fer.benchmark.schema import CSV_COLUMNS, RESULTS_CSV, row_run_id, summary_last_evaluation
 from sb3_fer.settings import differences as setting_differences
@@ -97,6 +99,14 @@ class ResultsDir:
 
     def create(self) -> None:
         (self.path / RUNS_DIR).mkdir(parents=True, exist_ok=True)
+
+    def in_use(self) -> contextlib.AbstractContextManager[None]:
+        """Hold the directory, and a checkpoint folder outside it, for one bench (``DirectoryInUse`` if
+        another holds either)."""
+        folders = [("results directory", self.path)]
+        if self.checkpoint_root is not None:
+            folders.append(("checkpoint folder", self.checkpoints))
+        return held_exclusively(folders)
 
     # -- summaries ------------------------------------------------------------------------------------------
 

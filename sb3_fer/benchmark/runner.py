@@ -80,33 +80,38 @@ def run_benchmark(
     benchmark (``SettingsMismatch``), or are discarded and redone with ``discard_mismatched``. Locally,
     SIGTERM/SIGINT reach every run, which checkpoints and stops (``TrainingInterrupted`` is raised here
     after all of them have). Checkpoints go where ``results`` keeps them (``ResultsDir.checkpoints``).
+    The bench holds ``results`` for itself throughout (``ResultsDir.in_use``): another bench on the same
+    directory, while this one lives, is refused (``DirectoryInUse``) before it reads or prunes anything.
     """
     runs = [spec.resolve() for spec in specs]
     results.create()
-    discarded = results.check_settings(runs, discard_mismatched)
-    if discarded:
-        print(f"discarded {len(discarded)} finished runs made with other settings", flush=True)
-    dropped = results.prune_unfinished()
-    if dropped:
-        print(f"resuming: dropped {dropped} rows of interrupted runs", flush=True)
-    finished = results.finished()
-    todo = [run for run in runs if run.spec.run_id not in finished]
-    print(f"{len(todo)} runs to do, {len(finished)} already finished in {results.path}", flush=True)
-    if max_runs is not None and len(todo) > max_runs:
-        todo = todo[:max_runs]
-        print(f"running the first {max_runs} of them (max runs {max_runs}); a rerun goes on with the rest", flush=True)
-    if ray is not None:
-        from sb3_fer.benchmark.ray_executor import run_on_ray
+    with results.in_use():  # before the pruning below, which would drop the rows of a live bench's runs
+        discarded = results.check_settings(runs, discard_mismatched)
+        if discarded:
+            print(f"discarded {len(discarded)} finished runs made with other settings", flush=True)
+        dropped = results.prune_unfinished()
+        if dropped:
+            print(f"resuming: dropped {dropped} rows of interrupted runs", flush=True)
+        finished = results.finished()
+        todo = [run for run in runs if run.spec.run_id not in finished]
+        print(f"{len(todo)} runs to do, {len(finished)} already finished in {results.path}", flush=True)
+        if max_runs is not None and len(todo) > max_runs:
+            todo = todo[:max_runs]
+            print(
+                f"running the first {max_runs} of them (max runs {max_runs}); a rerun goes on with the rest", flush=True
+            )
+        if ray is not None:
+            from sb3_fer.benchmark.ray_executor import run_on_ray
 
-        # Tasks and child processes get the spec, which pickles whatever the entry holds, and resolve it there.
-        return run_on_ray([run.spec for run in todo], results, checkpoint_freq, ray, _print_done)
-    if jobs > 1:
-        return _run_in_processes([run.spec for run in todo], results, jobs, checkpoint_freq)
-    summaries = []
-    for run in todo:
-        summaries.append(execute_run(run, results, checkpoint_freq))
-        _print_done(summaries[-1])
-    return summaries
+            # Tasks and child processes get the spec (it pickles whatever the entry holds) and resolve it there.
+            return run_on_ray([run.spec for run in todo], results, checkpoint_freq, ray, _print_done)
+        if jobs > 1:
+            return _run_in_processes([run.spec for run in todo], results, jobs, checkpoint_freq)
+        summaries = []
+        for run in todo:
+            summaries.append(execute_run(run, results, checkpoint_freq))
+            _print_done(summaries[-1])
+        return summaries
 
 
 def _child(spec: RunSpec, results: ResultsDir, checkpoint_freq: int) -> None:
