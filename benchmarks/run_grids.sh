@@ -8,12 +8,38 @@
 # again after each grid: a grid added, removed or moved while another runs takes effect when that one
 # ends. A line may add bench flags after the grid (`long.yml --max-runs 2`: at most two of its runs per
 # invocation, for a session or job that fits two), split at spaces (no quoting). Each grid runs once
-# per invocation, whatever its flags. A signal stops the grid running now (it checkpoints) and
-# the ones after it.
+# per invocation, whatever its flags. A grid with fewer runs left than $JOBS (its last one, say) runs
+# beside the next grid's first runs, so no process slot idles: the next grid gets the slots left
+# over (as --jobs and --max-runs), and counts as run in this invocation too. A signal stops the grids
+# running now (they checkpoint) and the ones after them.
+#   benchmarks/run_grids.sh --runs-left GRID [FLAGS]   prints how many runs `bench --grid GRID FLAGS` would start
 set -euo pipefail
 ckpt="${SB3_FER_CHECKPOINTS:-$HOME/.cache/sb3-fer/checkpoints}"
 read -r -a cli <<<"${SB3_FER:-sb3-fer}"
+jobs="${JOBS:-2}"
 queue=""
+
+runs_left() {  # GRID [FLAGS]: the runs a bench of this grid and flags would start (bench --status's count)
+  local grid="$1" max="" status total finished
+  shift
+  local flags=()
+  while [ $# -gt 0 ]; do  # --status refuses --max-runs: keep it out and apply it here
+    if [ "$1" = "--max-runs" ] && [ $# -gt 1 ]; then max="$2"; shift 2; else flags+=("$1"); shift; fi
+  done
+  status="$("${cli[@]}" bench --grid "$grid" --status --checkpoint-dir "$ckpt" "${flags[@]}" 2>/dev/null | tail -n 2)" || return 1
+  total="$(sed -n 's/^.*: \([0-9][0-9]*\) runs;.*$/\1/p' <<<"$status")"
+  [ -n "$total" ] || return 1
+  finished="$(sed -n 's/^.*runs;.* \([0-9][0-9]*\) finished.*$/\1/p' <<<"$status")"
+  local left=$((total - ${finished:-0}))
+  if [ -n "$max" ] && [ "$max" -lt "$left" ]; then left="$max"; fi
+  echo "$left"
+}
+
+if [ "${1:-}" = "--runs-left" ]; then
+  shift
+  runs_left "${1:?--runs-left needs a grid}" "${@:2}" || { echo "run_grids.sh: no status for $1" >&2; exit 2; }
+  exit 0
+fi
 if [ "${1:-}" = "--queue" ]; then
   queue="${2:?--queue needs a file}"
   [ -f "$queue" ] || { echo "run_grids.sh: --queue $queue: no such file" >&2; exit 2; }
@@ -37,11 +63,37 @@ next_grid() {  # the first grid (with its flags) of the arguments or of the queu
   fi
 }
 
+split() {  # a grid argument is one path; a queue line is the grid file, then its flags
+  words=("$1")
+  if [ -n "$queue" ]; then read -r -a words <<<"$1"; fi
+}
+
 grids=("$@")
 while grid="$(next_grid)" && [ -n "$grid" ]; do
-  words=("$grid")
-  if [ -n "$queue" ]; then read -r -a words <<<"$grid"; fi  # the grid file, then its queue line's flags
-  ran[${words[0]}]=1
+  split "$grid"
+  head=("${words[@]}")
+  ran[${head[0]}]=1
   echo "== $(date -u +%FT%TZ) $grid (checkpoints in $ckpt)"
-  "${cli[@]}" bench --grid "${words[0]}" --jobs "${JOBS:-2}" --checkpoint-dir "$ckpt" "${words[@]:1}"
+  left="$(runs_left "${head[@]}")" || left=""
+  filler=""
+  if [ -n "$left" ] && [ "$left" -gt 0 ] && [ "$left" -lt "$jobs" ]; then filler="$(next_grid)"; fi
+  if [ -z "$filler" ]; then
+    "${cli[@]}" bench --grid "${head[0]}" --jobs "$jobs" --checkpoint-dir "$ckpt" "${head[@]:1}"
+    continue
+  fi
+  split "$filler"
+  ran[${words[0]}]=1
+  spare=$((jobs - left))
+  spare_left="$(runs_left "${words[@]}")" || spare_left="$spare"
+  if [ "$spare_left" -lt "$spare" ]; then spare="$spare_left"; fi
+  echo "== $(date -u +%FT%TZ) $filler beside it, on the $spare process slots it leaves (--max-runs $spare)"
+  if [ "$spare" -gt 0 ]; then
+    "${cli[@]}" bench --grid "${words[0]}" --jobs "$spare" --checkpoint-dir "$ckpt" "${words[@]:1}" \
+      --max-runs "$spare" &
+    beside=$!
+  fi
+  status=0
+  "${cli[@]}" bench --grid "${head[0]}" --jobs "$left" --checkpoint-dir "$ckpt" "${head[@]:1}" || status=$?
+  if [ "$spare" -gt 0 ]; then wait "$beside" || status=$?; fi
+  [ "$status" -eq 0 ] || exit "$status"
 done
