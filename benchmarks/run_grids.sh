@@ -10,8 +10,9 @@
 # invocation, for a session or job that fits two), split at spaces (no quoting). Each grid runs once
 # per invocation, whatever its flags. A grid with fewer runs left than $JOBS (its last one, say) runs
 # beside the next grid's first runs, so no process slot idles: the next grid gets the slots left
-# over (as --jobs and --max-runs), and counts as run in this invocation too. A signal stops the grids
-# running now (they checkpoint) and the ones after them.
+# over (as --jobs and --max-runs), and counts as run in this invocation too. SIGTERM or SIGINT, to this
+# script alone (`kill PID`) or to its process group, stops the grids running now (the benches get
+# SIGTERM, checkpoint and exit) and the ones after them; the script exits 143 or 130.
 #   benchmarks/run_grids.sh --runs-left GRID [FLAGS]   prints how many runs `bench --grid GRID FLAGS` would start
 set -euo pipefail
 ckpt="${SB3_FER_CHECKPOINTS:-$HOME/.cache/sb3-fer/checkpoints}"
@@ -68,8 +69,24 @@ split() {  # a grid argument is one path; a queue line is the grid file, then it
   if [ -n "$queue" ]; then read -r -a words <<<"$1"; fi
 }
 
+benches=()
+stop() {  # SIGNAL: pass the stop on as SIGTERM (asynchronous commands of a script ignore SIGINT), then exit
+  trap '' TERM INT
+  kill -TERM "${benches[@]}" 2>/dev/null || true
+  wait
+  exit $((128 + $(kill -l "$1")))
+}
+trap 'stop TERM' TERM
+trap 'stop INT' INT
+
+bench() {  # ARGS: sb3-fer bench ARGS in the background, so that a signal reaches this script while it runs
+  "${cli[@]}" bench "$@" &
+  benches+=($!)
+}
+
 grids=("$@")
 while grid="$(next_grid)" && [ -n "$grid" ]; do
+  benches=()
   split "$grid"
   head=("${words[@]}")
   ran[${head[0]}]=1
@@ -78,7 +95,8 @@ while grid="$(next_grid)" && [ -n "$grid" ]; do
   filler=""
   if [ -n "$left" ] && [ "$left" -gt 0 ] && [ "$left" -lt "$jobs" ]; then filler="$(next_grid)"; fi
   if [ -z "$filler" ]; then
-    "${cli[@]}" bench --grid "${head[0]}" --jobs "$jobs" --checkpoint-dir "$ckpt" "${head[@]:1}"
+    bench --grid "${head[0]}" --jobs "$jobs" --checkpoint-dir "$ckpt" "${head[@]:1}"
+    wait "${benches[0]}"
     continue
   fi
   split "$filler"
@@ -88,12 +106,10 @@ while grid="$(next_grid)" && [ -n "$grid" ]; do
   if [ "$spare_left" -lt "$spare" ]; then spare="$spare_left"; fi
   echo "== $(date -u +%FT%TZ) $filler beside it, on the $spare process slots it leaves (--max-runs $spare)"
   if [ "$spare" -gt 0 ]; then
-    "${cli[@]}" bench --grid "${words[0]}" --jobs "$spare" --checkpoint-dir "$ckpt" "${words[@]:1}" \
-      --max-runs "$spare" &
-    beside=$!
+    bench --grid "${words[0]}" --jobs "$spare" --checkpoint-dir "$ckpt" "${words[@]:1}" --max-runs "$spare"
   fi
+  bench --grid "${head[0]}" --jobs "$left" --checkpoint-dir "$ckpt" "${head[@]:1}"
   status=0
-  "${cli[@]}" bench --grid "${head[0]}" --jobs "$left" --checkpoint-dir "$ckpt" "${head[@]:1}" || status=$?
-  if [ "$spare" -gt 0 ]; then wait "$beside" || status=$?; fi
+  for pid in "${benches[@]}"; do wait "$pid" || status=$?; done
   [ "$status" -eq 0 ] || exit "$status"
 done

@@ -1,9 +1,13 @@
 """benchmarks/run_grids.sh: grids in order, each once, and a queue file re-read after each grid."""
 
 import os
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
+
+import pytest
 
 ROOT = Path(__file__).parent.parent
 SCRIPT = ROOT / "benchmarks" / "run_grids.sh"
@@ -151,3 +155,27 @@ def test_runs_left_reads_the_real_status_of_a_committed_grid(tmp_path):
         result = run(["--runs-left", str(grid), *flags], cli, tmp_path)
         assert result.returncode == 0, result.stderr
         assert result.stdout == f"{expected}\n"
+
+
+@pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGINT])
+def test_a_signal_to_the_script_alone_stops_its_bench_and_the_grids_after(tmp_path, signum):
+    log = tmp_path / "calls"
+    cli = tmp_path / "fake-sb3-fer"
+    cli.write_text(  # a bench that runs until SIGTERM, then "checkpoints" and exits 0, as sb3-fer's does
+        "#!/usr/bin/env bash\n"
+        '[ "$4" = --status ] && exit 0\n'
+        "sleep 30 & nap=$!\n"
+        f"trap 'kill $nap; echo \"stopped $3\" >> {log}; exit 0' TERM\n"
+        f'echo "started $3" >> {log}\n'
+        "wait $nap\n"
+        f'echo "finished $3" >> {log}\n'
+    )
+    cli.chmod(0o755)
+    env = dict(os.environ, SB3_FER=str(cli), SB3_FER_CHECKPOINTS=str(tmp_path / "ckpt"), JOBS="2")
+    script = subprocess.Popen(["bash", str(SCRIPT), "a.yml", "b.yml"], env=env, cwd=ROOT, stderr=subprocess.PIPE)
+    deadline = time.monotonic() + 20
+    while not (log.exists() and "started" in log.read_text()) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    script.send_signal(signum)  # to the script's pid only, as `kill PID` or a scheduler would
+    assert script.wait(timeout=20) == 128 + signum
+    assert log.read_text().splitlines() == ["started a.yml", "stopped a.yml"]
