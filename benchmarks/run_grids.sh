@@ -94,21 +94,20 @@ while grid="$(next_grid)" && [ -n "$grid" ]; do
   left="$(runs_left "${head[@]}")" || left=""
   filler=""
   if [ -n "$left" ] && [ "$left" -gt 0 ] && [ "$left" -lt "$jobs" ]; then filler="$(next_grid)"; fi
-  if [ -z "$filler" ]; then
-    bench --grid "${head[0]}" --jobs "$jobs" --checkpoint-dir "$ckpt" "${head[@]:1}"
-    wait "${benches[0]}"
-    continue
+  head_jobs="$jobs"
+  if [ -n "$filler" ]; then
+    split "$filler"
+    ran[${words[0]}]=1
+    spare=$((jobs - left))
+    spare_left="$(runs_left "${words[@]}")" || spare_left="$spare"
+    if [ "$spare_left" -lt "$spare" ]; then spare="$spare_left"; fi
+    echo "== $(date -u +%FT%TZ) $filler beside it, on the $spare process slots it leaves (--max-runs $spare)"
+    if [ "$spare" -gt 0 ]; then
+      bench --grid "${words[0]}" --jobs "$spare" --checkpoint-dir "$ckpt" "${words[@]:1}" --max-runs "$spare"
+    fi
+    head_jobs="$left"
   fi
-  split "$filler"
-  ran[${words[0]}]=1
-  spare=$((jobs - left))
-  spare_left="$(runs_left "${words[@]}")" || spare_left="$spare"
-  if [ "$spare_left" -lt "$spare" ]; then spare="$spare_left"; fi
-  echo "== $(date -u +%FT%TZ) $filler beside it, on the $spare process slots it leaves (--max-runs $spare)"
-  if [ "$spare" -gt 0 ]; then
-    bench --grid "${words[0]}" --jobs "$spare" --checkpoint-dir "$ckpt" "${words[@]:1}" --max-runs "$spare"
-  fi
-  bench --grid "${head[0]}" --jobs "$left" --checkpoint-dir "$ckpt" "${head[@]:1}"
+  bench --grid "${head[0]}" --jobs "$head_jobs" --checkpoint-dir "$ckpt" "${head[@]:1}"
   status=0
   for pid in "${benches[@]}"; do wait "$pid" || status=$?; done
   [ "$status" -eq 0 ] || exit "$status"
