@@ -95,7 +95,10 @@ def speed_table(results: pd.DataFrame, threshold: float, name: str) -> dict[str,
         row = speed_row(reports[base], method)
         point, low, high = float(row["speed_up"]), float(row["speed_up_low"]), float(row["speed_up_high"])
         relation = row["speed_up_relation"]
-        shown = f"{'' if relation == '=' else relation}{point:.2f} [{low:.2f}, {high:.2f}]"
+        if math.isnan(point):
+            shown = relation  # "neither reached": no ratio, no interval
+        else:
+            shown = f"{'' if relation == '=' else relation}{point:.2f} [{low:.2f}, {high:.2f}]"
         won, pairs = steps_pairs(steps[method], steps[base]), len(steps[method]) * len(steps[base])
         print(
             f"| {method} | {base} | {shown} | {speed_verdict(point, low, high)} | {shown_steps(steps[method])} "

@@ -63,6 +63,14 @@ def test_max_step_reads_the_runs_as_they_stood(directory, reading, capsys):
     assert "| 4000, 5000, never | 7.5 of 9 | ahead, not shown |" in out
 
 
+def test_a_threshold_neither_curve_reaches_is_named_without_a_ratio(directory, reading, capsys):
+    # By 3000 no PER or uniform seed has risen: both seed-mean curves stay at 1000, below T1.
+    assert reading.main([str(directory), "--max-step", "3000"]) == 0
+    out = capsys.readouterr().out
+    assert "| per | uniform | neither reached | not read: neither curve reaches it" in out
+    assert "nan" not in out
+
+
 @pytest.mark.parametrize(
     ("point", "low", "high", "words"),
     [
