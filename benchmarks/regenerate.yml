@@ -621,3 +621,83 @@ benchmarks/results/hopper-sac-300k/report-100k:
 - '100000'
 - -o
 - benchmarks/results/hopper-sac-300k/report-100k
+# RESULTS 8.2
+benchmarks/results/ant-td3-300k/report:
+- report
+- benchmarks/results/ant-td3-300k
+- --finished-only
+- -o
+- benchmarks/results/ant-td3-300k/report
+# RESULTS 8.2
+benchmarks/results/ant-td3-300k/report-vs-per:
+- report
+- benchmarks/results/ant-td3-300k
+- --finished-only
+- --baseline
+- per
+- -o
+- benchmarks/results/ant-td3-300k/report-vs-per
+# RESULTS 8.2
+benchmarks/results/ant-td3-300k/report-t1:
+- report
+- benchmarks/results/ant-td3-300k
+- --finished-only
+- --threshold
+- Ant-v5=1472.4
+- -o
+- benchmarks/results/ant-td3-300k/report-t1
+# RESULTS 8.2
+benchmarks/results/ant-td3-300k/report-t1-vs-per:
+- report
+- benchmarks/results/ant-td3-300k
+- --finished-only
+- --threshold
+- Ant-v5=1472.4
+- --baseline
+- per
+- -o
+- benchmarks/results/ant-td3-300k/report-t1-vs-per
+# RESULTS 8.2
+benchmarks/results/ant-td3-300k/report-100k:
+- report
+- benchmarks/results/ant-td3-300k
+- --finished-only
+- --max-step
+- '100000'
+- -o
+- benchmarks/results/ant-td3-300k/report-100k
+# RESULTS 8.2
+benchmarks/results/ant-td3-300k/report-100k-vs-per:
+- report
+- benchmarks/results/ant-td3-300k
+- --finished-only
+- --max-step
+- '100000'
+- --baseline
+- per
+- -o
+- benchmarks/results/ant-td3-300k/report-100k-vs-per
+# RESULTS 8.2
+benchmarks/results/ant-td3-300k/report-t1-100k:
+- report
+- benchmarks/results/ant-td3-300k
+- --finished-only
+- --max-step
+- '100000'
+- --threshold
+- Ant-v5=1472.4
+- -o
+- benchmarks/results/ant-td3-300k/report-t1-100k
+# RESULTS 8.2
+benchmarks/results/ant-td3-300k/report-t1-100k-vs-per:
+- report
+- benchmarks/results/ant-td3-300k
+- --finished-only
+- --max-step
+- '100000'
+- --threshold
+- Ant-v5=1472.4
+- --baseline
+- per
+- -o
+- benchmarks/results/ant-td3-300k/report-t1-100k-vs-per
