@@ -590,3 +590,18 @@ def test_max_step_cuts_the_diagnostics_too(tmp_path, monkeypatch):
     writer.write_report([bench], tmp_path / "out", ReportConfig(**FAST), max_step=4000)
     (diagnostics,) = seen
     assert sorted(diagnostics["step"].unique()) == [0, 1000, 2000, 3000, 4000]
+
+
+@pytest.mark.parametrize(("betas", "noted"), [((0.4, 0.7, 1.0), True), ((0.0, 0.0, 0.0), False)])
+def test_max_step_notes_a_beta_annealed_over_the_whole_run(tmp_path, betas, noted):
+    # PER's beta rises to 1 at each run's own n_timesteps: cut at 4000, a 10000-step run had a lower
+    # beta throughout than a 4000-step run would. A beta that stays put (LAP's 0) is no schedule.
+    bench = write(tmp_path / "bench", synthetic())
+    steps = (2000, 6000, 10_000)
+    rows = [f"EnvA-v0,sac,fer,{seed},{step},per/beta,{b}" for seed in range(5) for step, b in zip(steps, betas)]
+    (bench / "diagnostics.csv").write_text(",".join(schema.DIAGNOSTIC_COLUMNS) + "\n" + "\n".join(rows) + "\n")
+    markdown, _ = write_report([bench], tmp_path / "out", ReportConfig(**FAST), max_step=4000)
+    note = "EnvA-v0 sac/fer: PER's beta anneals to 1 over each run's whole length, so up to step 4000"
+    assert (note in markdown) is noted
+    markdown, _ = write_report([bench], tmp_path / "full", ReportConfig(**FAST), max_step=10_000)
+    assert "PER's beta anneals" not in markdown  # nothing cut: the runs are what they are

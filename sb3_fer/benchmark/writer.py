@@ -13,12 +13,28 @@ from __future__ import annotations
 from collections.abc import Sequence
 from pathlib import Path
 
+import pandas as pd
+
 from sb3_fer.benchmark.diagnostics_plots import plot_diagnostics
 from sb3_fer.benchmark.markdown import render_markdown
 from sb3_fer.benchmark.plots import plot_learning_curves
 from sb3_fer.benchmark.report import Report, ReportConfig, build_report, method_order
 from sb3_fer.benchmark.results import method_settings, run_learning_starts, version_notes
 from sb3_fer.benchmark.schema import RUN_KEY, ResultsError, load_diagnostics, load_results
+
+
+def annealed_beta_notes(diagnostics: pd.DataFrame, max_step: int) -> list[str]:
+    """A note for each method whose PER ``beta`` anneals over runs that go past ``max_step``: beta reaches 1
+    at a run's own ``n_timesteps``, so such a run cut at ``max_step`` is not a run of ``max_step`` steps."""
+    if diagnostics.empty:
+        return []
+    beta = diagnostics[diagnostics["name"] == "per/beta"]
+    return [
+        f"{env} {algo}/{buffer}: PER's beta anneals to 1 over each run's whole length, so up to step "
+        f"{max_step} it is lower than in runs of {max_step} steps: these are not {max_step}-step runs"
+        for (env, algo, buffer), rows in beta.groupby(["env", "algo", "buffer"], sort=True)
+        if rows["step"].max() > max_step and rows["value"].nunique() > 1
+    ]
 
 
 def write_report(
@@ -56,11 +72,13 @@ def write_report(
         The markdown summary and the computed report, with the files written in ``Report.files``.
     """
     results, notes = load_results(directories, finished_only)
+    diagnostics = load_diagnostics(directories)
     if max_step is not None:
         if not (results["step"] <= max_step).any():
             raise ResultsError(f"--max-step {max_step}: no evaluation at or before that step")
         results = results[results["step"] <= max_step].reset_index(drop=True)
         notes.append(f"evaluations up to step {max_step} only (--max-step)")
+        notes.extend(annealed_beta_notes(diagnostics, max_step))
     if buffers is not None:
         missing = sorted(set(buffers) - set(results["buffer"]))
         if missing:
@@ -88,7 +106,6 @@ def write_report(
         table.to_csv(out_dir / name, index=False)
         report.files.append(out_dir / name)
     markdown = render_markdown(report, figures, settings)
-    diagnostics = load_diagnostics(directories)
     if max_step is not None and not diagnostics.empty:
         diagnostics = diagnostics[diagnostics["step"] <= max_step]
     methods = method_order(report.results["method"], report.config.baseline)
